@@ -180,6 +180,24 @@ class Simulation:
     def n_particles(self) -> int:
         return self.n
 
+    # -- geometry ----------------------------------------------------------------------------
+    @property
+    def box(self) -> np.ndarray:
+        """Length of the domain along each axis where it is periodic, 1.0 along the others (so that
+        ``box`` can divide); float array of length ``dim``."""
+        return self._box
+
+    @property
+    def periodic_mask(self) -> np.ndarray:
+        """Which axes are periodic: bool array of length ``dim`` (``periodic`` is the same as a tuple)."""
+        return self._pmask
+
+    def minimum_image(self, dx) -> np.ndarray:
+        """Separations ``dx`` (shape ``(..., dim)``) wrapped to the nearest periodic image:
+        :math:`dx_a - L_a\\,\\mathrm{rint}(dx_a / L_a)` on periodic axes, unchanged on the others."""
+        dx = np.asarray(dx, dtype=float)
+        return np.where(self._pmask, dx - self._box * np.rint(dx / self._box), dx)
+
     # -- evaluation ----------------------------------------------------------------------
     def neighbours(self, cutoff: float):
         """CSR neighbour list covering ``cutoff`` (with the Verlet skin, reused while valid)."""

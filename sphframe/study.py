@@ -85,8 +85,6 @@ METRICS: dict[str, Metric] = {
         "periodic square wave (sphframe.analysis.errors.heat_slabs_errors); choose it with --metric heat_slabs"),
     "none": Metric("none", None, (), "", "no error metric: cost only"),
 }
-#: the metric chosen for a scenario by its (first group's) initial condition
-AUTO_METRIC = {"taylor_green_vortex": "taylor_green", "sine_temperature": "heat_sine"}
 
 LONG_NAMES = {
     "decay_error": "relative error of max |v| against U exp(-8 pi^2 nu t / L^2) (signed)",
@@ -120,17 +118,23 @@ UNITS = {"wall_time": "s", "build_time": "s", "loop_time": "s", "particle_steps_
 
 
 def metric_for(data: dict, name: str | None) -> Metric:
-    """The metric named ``name``, or the one for the scenario's initial condition (else ``none``)."""
+    """The metric named ``name``, or the one the scenario's initial conditions (then boundaries)
+    declare through their ``metric`` attribute (else ``none``)."""
     if name is not None:
         if name not in METRICS:
             raise ScenarioError(f"unknown metric '{name}'; metrics: {', '.join(METRICS)}", path="--metric")
         return METRICS[name]
-    for g in data.get("particles") or []:
-        ic = (g or {}).get("initial_condition") or {}
-        if ic.get("name") in AUTO_METRIC:
-            return METRICS[AUTO_METRIC[ic["name"]]]
-    if any((b or {}).get("name") == "no_slip_wall" for b in data.get("boundaries") or []):
-        return METRICS["channel_flow"]
+    from .registry import default_registry
+
+    reg = default_registry()
+    blocks = [("initial_condition", (g or {}).get("initial_condition")) for g in data.get("particles") or []]
+    blocks += [("boundary", b) for b in data.get("boundaries") or []]
+    for kind, spec in blocks:  # the first component that declares a metric (InitialCondition/Boundary.metric)
+        name = spec.get("name") if isinstance(spec, dict) else None
+        cls = reg.components[kind].get(name) if isinstance(name, str) else None
+        declared = getattr(cls, "metric", None)
+        if declared in METRICS:
+            return METRICS[declared]
     return METRICS["none"]
 
 

@@ -97,6 +97,59 @@ def _term(sc, *names):
     return None
 
 
+# -- the scenario's components, for their contracts (heat capacity, body acceleration, diffusivity) --------
+def _component(sc, kind, spec, eos=None):
+    """The component of the block ``spec`` (through the installed registry), in a bare build context."""
+    from ..components.base import BuildContext
+    from ..registry import default_registry
+
+    try:
+        cls = default_registry().get(kind, spec.get("name"))
+    except LookupError as exc:
+        raise ValueError(f"the run's scenario uses a component that is not installed: {exc}") from None
+    params = cls.Params.model_validate({k: v for k, v in spec.items() if k != "name"})
+    dom = sc.get("domain") or {}
+    return cls(params, BuildContext(dim=int(dom.get("dim", 1)), bounds=dom.get("bounds"), eos=eos))
+
+
+def _eos(sc):
+    spec = sc.get("equation_of_state")
+    return _component(sc, "equation_of_state", spec) if spec else None
+
+
+def _body_acceleration(sc, dim):
+    """Sum of the accelerations of the terms that declare one (:meth:`Term.body_acceleration`)."""
+    from ..components.term import Term
+    from ..registry import default_registry
+
+    g = np.zeros(dim)
+    for spec in sc.get("terms", []) or []:
+        cls = default_registry().components["term"].get(spec.get("name"))
+        if cls is None or cls.body_acceleration is Term.body_acceleration:
+            continue
+        acc = _component(sc, "term", spec).body_acceleration()
+        if acc is not None:
+            g += np.asarray(acc, float)
+    return g
+
+
+def _thermal_diffusivity(sc, density):
+    """kappa/(rho c_v) of the first heat-conduction term (category ``conduction``) at ``density``,
+    from its :meth:`max_diffusivity` (with the EOS's heat capacity); None without one."""
+    from ..registry import default_registry
+
+    eos = _eos(sc)
+    for spec in sc.get("terms", []) or []:
+        cls = default_registry().components["term"].get(spec.get("name"))
+        if cls is None or cls.category != "conduction":
+            continue
+        for part in _component(sc, "term", spec, eos=eos).parts():
+            d = part.max_diffusivity({"rho": np.array([float(density)])})
+            if d is not None:
+                return float(d)
+    return None
+
+
 # -- Taylor-Green -----------------------------------------------------------------------------------------
 def taylor_green_errors(source, nu=None, U=None, L=None, frame: int = -1) -> dict:
     r"""Errors of a Taylor-Green vortex run at one time (default: now / the last frame).
@@ -169,16 +222,6 @@ def sine_amplitude(x, T, k, phase_origin=0.0):
     return float(((T - T.mean()) * s).sum() / (s * s).sum())
 
 
-def _cv(sc) -> float:
-    p = sc.get("equation_of_state") or {}
-    for key in ("c_v", "k_B"):
-        if p.get(key):
-            return float(p[key])
-    if p.get("name") == "ideal_gas":
-        return 1.0  # IdealGas' default c_v
-    return 1.0
-
-
 def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
     r"""Amplitude error of the sinusoidal temperature mode of a ``sine_temperature`` run.
 
@@ -188,9 +231,9 @@ def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
     negative: decays too fast) and ``decay_rate_error`` the relative error of the measured decay
     rate :math:`-\ln(A(t)/A)/t` against :math:`\alpha k^2`.
 
-    ``alpha`` defaults to :math:`\kappa/(\rho_0 c_v)`: the conductivity of the scenario's
-    ``brookshaw_heat_conduction`` / ``heat_conduction`` term, the initial condition's density and
-    the equation of state's ``c_v`` (or ``k_B``).
+    ``alpha`` defaults to :math:`\kappa/(\rho_0 c_v)` at the initial condition's density: the
+    thermal diffusivity of the scenario's first heat-conduction term (category ``conduction``, its
+    ``max_diffusivity``), with the heat capacity its equation of state declares (``heat_capacity``).
 
     Reference: Carslaw & Jaeger (1959) Conduction of Heat in Solids, sec. 2.2; Cleary & Monaghan
     (1999) J. Comput. Phys. 148, 227 (SPH heat conduction tests).
@@ -205,10 +248,9 @@ def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
     Lax = float(hi[ax] - lo[ax])
     k = 2.0 * math.pi * p.modes / Lax
     if alpha is None:
-        t = _term(sc, "brookshaw_heat_conduction", "heat_conduction", "heat_flux")
-        if t is None:
+        alpha = _thermal_diffusivity(sc, p.density)
+        if alpha is None:
             raise ValueError("no heat conduction term in the scenario; give alpha")
-        alpha = float(t["conductivity"]) / (p.density * _cv(sc))
     st = state_of(source, frame)
     if "T" not in st:
         raise ValueError("the run has no temperature field T")
@@ -245,7 +287,8 @@ def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
     The wall-normal axis is the boundary's (single) axis, the channel :math:`lo \le y \le lo + L`
     its extent in ``domain.bounds``.  The exact flow superposes (the problem is linear)
 
-    * Poiseuille start-up driven by the scene's ``body_force`` component ``F`` along the flow axis
+    * Poiseuille start-up driven by the scene's body force ``F`` along the flow axis (the sum of the
+      terms' declared :meth:`~sphframe.components.term.Term.body_acceleration`)
       (:func:`exact.poiseuille_series`), and
     * Couette start-up of a wall moving at ``V`` in its plane (:func:`exact.couette_series`; the
       lower wall through :math:`y \to L - y`),
@@ -274,10 +317,7 @@ def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
     dim = int(sc["domain"]["dim"])
     lo, hi = sc["domain"]["bounds"][a]
     L = float(hi - lo)
-    g = np.zeros(dim)
-    for t in sc.get("terms", []) or []:
-        if t.get("name") == "body_force":
-            g += np.asarray(t["acceleration"], float)
+    g = _body_acceleration(sc, dim)
     if g[a] != 0.0:
         raise ValueError("the body force has a component normal to the walls; no channel-flow solution")
     vel = {}
@@ -337,10 +377,9 @@ def heat_slabs_errors(source, alpha=None, axis=0, frame: int = -1) -> dict:
     lo, hi = sc["domain"]["bounds"][axis]
     L = float(hi - lo)
     if alpha is None:
-        t = _term(sc, "brookshaw_heat_conduction", "heat_conduction", "heat_flux")
-        if t is None:
+        alpha = _thermal_diffusivity(sc, float(ics[0].get("density", 1.0)))
+        if alpha is None:
             raise ValueError("no heat conduction term in the scenario; give alpha")
-        alpha = float(t["conductivity"]) / (float(ics[0].get("density", 1.0)) * _cv(sc))
     st = state_of(source, frame)
     if "T" not in st:
         raise ValueError("the run has no temperature field T")

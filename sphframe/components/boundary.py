@@ -33,7 +33,13 @@ class BoundaryParams(Params):
 
 
 class Boundary(Component):
+    """Base class of boundaries: periodic axes, or an action after each drift (:meth:`apply`), or
+    solid particles (:meth:`generate`, :meth:`prepare`, :meth:`after_evaluate`)."""
+
     kind: ClassVar[str] = "boundary"
+    #: the study metric (``sphframe.study.METRICS``) measuring a run with this boundary, or None
+    #: (an initial condition's metric comes first)
+    metric: ClassVar[str | None] = None
     Params: ClassVar[type[Params]] = BoundaryParams
     periodic: ClassVar[bool] = False
     #: fields this boundary sets on its own particles before the pair loops that read them

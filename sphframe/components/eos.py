@@ -10,6 +10,15 @@ functions for analysis and the thermodynamic-consistency checks of :mod:`sphfram
   boundaries use it to give their particles the density of the extrapolated pressure).
 
 ``U`` is ignored by barotropic equations of state.
+
+Two contract methods tell the rest of the framework about the thermodynamics, so that no
+component needs to know another by name or guess from parameter names:
+
+* :meth:`EquationOfState.heat_capacity` -- the specific heat at constant volume :math:`c_v`
+  (heat conduction turns a conductivity into a diffusivity with it; the analysis uses it);
+* :meth:`EquationOfState.derived_state` and :meth:`EquationOfState.initial_state` -- the state
+  fields the EOS sets at the start from what the initial conditions give (the default: ``U`` from
+  a given ``T`` through ``energy``, at the density of the first evaluation).
 """
 from __future__ import annotations
 
@@ -22,6 +31,11 @@ from .base import Operation
 
 
 class EquationOfState(Operation):
+    """Base class of equations of state: ``p(rho, U)``, ``c(rho, U)`` and, for a caloric EOS,
+    ``T(rho, U)`` and ``U(rho, T)`` as class attributes (njit functions of ``(a, b, c)``, ``c`` =
+    :meth:`constants`), one ``particle`` function in :meth:`compiled`, and the thermodynamic
+    contract (:meth:`heat_capacity`, :meth:`derived_state`, :meth:`initial_state`)."""
+
     kind: ClassVar[str] = "equation_of_state"
     #: True if p depends on the internal energy (then U is a state field the scene must evolve or hold)
     caloric: ClassVar[bool] = False
@@ -58,6 +72,33 @@ class EquationOfState(Operation):
         if type(self).energy is None:
             raise ValueError(f"equation of state '{self.name}' has no caloric relation U(rho, T)")
         return self.U_of(rho, T)
+
+    # -- the thermodynamic contract (used by the builder, heat conduction and the analysis) ----------
+    def heat_capacity(self) -> float | None:
+        """Specific heat at constant volume :math:`c_v = (\\partial U/\\partial T)_\\rho` (per unit
+        mass), or None when the EOS has no temperature (a barotropic EOS).  Heat conduction uses it
+        for the thermal diffusivity :math:`\\kappa/(\\rho c_v)` (with :math:`c_v = 1` when None)."""
+        return None
+
+    def derived_state(self, given: set[str]) -> set[str]:
+        """The state fields this EOS sets at the start when the particle groups give the fields
+        ``given`` (the builder then does not ask the initial conditions for them).
+
+        Default: ``{"U"}`` when ``T`` is given, ``U`` is not, and the EOS has ``energy`` (U(rho, T))."""
+        if type(self).energy is not None and "T" in given and "U" not in given:
+            return {"U"}
+        return set()
+
+    def initial_state(self, fields: dict, given: dict) -> dict:
+        """The arrays of the fields named by :meth:`derived_state`, from ``fields`` (every field
+        after a first evaluation of the rates: the density and the fields the EOS reads are known,
+        the derived state is still 0) and ``given`` (the values the particle groups gave, before
+        that evaluation overwrote the derived ones such as ``T``).
+
+        Default: ``U = energy(rho, T)`` with the given temperature."""
+        if "T" not in given:
+            raise ValueError("the initial conditions give no temperature or internal energy")
+        return {"U": self.initial_energy(fields["rho"], given["T"])}
 
 
 # Not cache=True: the first argument is a dispatcher, whose numba type is specific to one process, so an

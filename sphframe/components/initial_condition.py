@@ -2,7 +2,9 @@
 
 An initial condition generates the particles of one group: a mapping from field name to array
 (at least ``x``; ``v`` defaults to zero and ``m`` must be given).  It declares the fields it
-provides in ``writes``.
+provides in ``writes``.  An initial condition with an exact solution may name the study metric
+that measures a run from it (:attr:`InitialCondition.metric`, a key of ``sphframe.study.METRICS``):
+``sphframe study`` picks that metric when none is given.
 """
 from __future__ import annotations
 
@@ -14,8 +16,12 @@ from .base import Component
 
 
 class InitialCondition(Component):
+    """Base class of initial conditions: :meth:`generate` makes one particle group."""
+
     kind: ClassVar[str] = "initial_condition"
     writes: ClassVar[tuple[str, ...]] = ("x", "v", "m")
+    #: the study metric (``sphframe.study.METRICS``) measuring a run from this condition, or None
+    metric: ClassVar[str | None] = None
 
     def generate(self, context) -> dict[str, np.ndarray]:  # pragma: no cover - contract
         raise NotImplementedError

@@ -8,7 +8,7 @@ in the scene.
 """
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, Union
 
 from pydantic import Field, field_validator
 
@@ -31,7 +31,7 @@ class TimeStep(Params):
 class IntegratorParams(Params):
     dt: TimeStep = Field(default_factory=TimeStep, description="time step: a number (fixed) or a mapping (adaptive)")
 
-    @field_validator("dt", mode="before")
+    @field_validator("dt", mode="before", json_schema_input_type=Union[float, TimeStep])
     @classmethod
     def _number_is_fixed(cls, v):
         if isinstance(v, (int, float)) and not isinstance(v, bool):

@@ -5,9 +5,15 @@ per-particle ``init``/``post`` parts around the neighbour loop) or a per-particl
 the rates, or a derived field.  ``category`` groups terms in listings: ``density``, ``pressure``,
 ``viscosity``, ``stress_correction``, ``body_force``, ``conduction``, ``energy``, ``thermostat``,
 ``other``.
+
+A term that applies a body acceleration (gravity, a driving pressure gradient) says so through
+:meth:`Term.body_acceleration`: solid walls balance it in their pressure extrapolation, and the
+time-step criterion :math:`\\Delta t \\le 0.25\\sqrt{h/|g|}` (:meth:`Term.max_time_step`) takes it,
+whatever the term's name.
 """
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 from .base import Operation
@@ -27,8 +33,26 @@ CATEGORIES = (
 
 
 class Term(Operation):
+    """Base class of physics terms (an :class:`~sphframe.components.base.Operation` of kind ``term``
+    with a listing ``category``)."""
+
     kind: ClassVar[str] = "term"
     category: ClassVar[str] = "other"
+
+    def body_acceleration(self) -> tuple[float, ...] | None:
+        """The uniform body acceleration :math:`g` (one entry per dimension) this term adds to
+        ``dvdt``, or None (the default) if it applies none."""
+        return None
+
+    def max_time_step(self, fields, context):
+        """Default: for a term with a :meth:`body_acceleration`, the body-force criterion
+        :math:`\\Delta t \\le 0.25\\sqrt{h/|g|}` (Monaghan 1992, ARA&A 30, 543, sec. 10); else None.
+        A term that overrides this and applies a body force should include ``super().max_time_step``."""
+        acc = self.body_acceleration()
+        if acc is None:
+            return None
+        g = math.sqrt(sum(a * a for a in acc))
+        return None if g == 0 else 0.25 * math.sqrt(context.h / g)
 
     @classmethod
     def metadata_problems(cls) -> list[str]:

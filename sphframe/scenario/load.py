@@ -22,7 +22,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from ..errors import ScenarioError, format_path
-from .schema import SCHEMA_VERSION, Scenario
+from .schema import SCHEMA_VERSION, Scenario, component_at, scenario_model
 
 MAX_BYTES = 10 * 1024 * 1024
 MAX_ALIASES = 1000
@@ -210,6 +210,7 @@ def apply_override(data: dict, assignment: str) -> None:
 
 
 def validate(data: dict, source: str | None = None) -> Scenario:
+    """The file format (:class:`Scenario`): component blocks stay mappings (see :func:`validate_components`)."""
     if isinstance(data, dict) and "sphframe" not in data:
         raise ScenarioError(f"missing the schema version; add 'sphframe: {SCHEMA_VERSION}' at the top",
                             path="sphframe", source=source)
@@ -220,17 +221,45 @@ def validate(data: dict, source: str | None = None) -> Scenario:
                             source=source) from None
 
 
-def describe_validation_error(exc: ValidationError, prefix: tuple = (), model=None) -> str:
+def validate_components(scenario: Scenario, registry, source: str | None = None) -> Scenario:
+    """``scenario`` validated against :func:`~.schema.scenario_model` of ``registry``: every component
+    block against its component's ``Params`` (the first problem as one paragraph at its YAML path)."""
+    model = scenario_model(registry)
+    try:
+        return model.model_validate(scenario.model_dump())
+    except ValidationError as exc:
+        msg, loc = explain_validation_error(exc, model, registry)
+        raise ScenarioError(msg, path=format_path(loc), source=source) from None
+
+
+def explain_validation_error(exc: ValidationError, model, registry) -> tuple[str, tuple]:
+    """``(message, YAML location)`` of the first problem of a :func:`~.schema.scenario_model` error."""
+    e = exc.errors()[0]
+    loc, cls, _ = component_at(e["loc"], registry)
+    if e.get("type") == "unknown_component":
+        loc = loc + ("name",)
+    msg = describe_validation_error(exc, model=model, registry=registry)
+    if cls is not None and e.get("type") != "unknown_component":
+        msg = f"{cls.kind.replace('_', ' ')} '{cls.name}': {msg}"
+    return msg, loc
+
+
+def describe_validation_error(exc: ValidationError, prefix: tuple = (), model=None, registry=None) -> str:
     """One paragraph: the first problem fully, then how many more.
 
     With ``model`` (the pydantic model that was validated), an unknown key is shown with the
-    valid keys at that place (and the closest one, for a typo).
+    valid keys at that place (and the closest one, for a typo).  With ``registry`` (``model`` is
+    then a :func:`~.schema.scenario_model`), locations are YAML paths without the unions' tags.
     """
     errs = exc.errors()
     e = errs[0]
     msg = _error_text(e, model)
+
+    def where(x):
+        loc = component_at(x["loc"], registry)[0] if registry is not None else tuple(x["loc"])
+        return format_path(prefix + loc + (("name",) if x.get("type") == "unknown_component" else ()))
     if len(errs) > 1:
-        others = "; ".join(f"{format_path(prefix + tuple(x['loc']))}: {_error_text(x)}" for x in errs[1:4])
+        others = "; ".join(f"{where(x)}: {_error_text(x)}" for x in errs[1:4])
         msg += f" (also: {others}{'; ...' if len(errs) > 4 else ''})"
     return msg
 
@@ -246,24 +275,35 @@ def short_repr(value) -> str:
     return shown if len(shown) <= 80 else shown[:77] + "..."
 
 
-def _model_in(annotation):
-    """The pydantic model inside an annotation such as ``Units``, ``list[Group]`` or ``Output | None``."""
+def _models_in(annotation) -> list:
+    """The pydantic models inside an annotation such as ``Units``, ``list[Group]``, ``Output | None``
+    or a component union (``Annotated[Union[...], ...]``)."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
+        return [annotation]
+    found = []
     for arg in typing.get_args(annotation):
-        found = _model_in(arg)
-        if found is not None:
-            return found
-    return None
+        found += [m for m in _models_in(arg) if m not in found]
+    return found
 
 
 def _keys_at(model, loc) -> list[str] | None:
-    """The keys the model accepts at ``loc`` (a pydantic error location without its last part)."""
-    for part in loc:
+    """The keys the model accepts at ``loc`` (a pydantic error location without its last part).
+
+    In a component union the location holds the union's tag (the component name) after the
+    block: it selects the option."""
+    parts = list(loc)
+    while parts:
+        part = parts.pop(0)
         if isinstance(part, int):
             continue  # an index into a list: the model stays that of the items
         field = model.model_fields.get(part) if model is not None else None
-        model = _model_in(field.annotation) if field is not None else None
+        models = _models_in(field.annotation) if field is not None else []
+        if len(models) > 1:
+            while parts and isinstance(parts[0], int):
+                parts.pop(0)
+            tag = parts.pop(0) if parts else None
+            models = [m for m in models if getattr(getattr(m, "sphframe_component", None), "name", None) == tag]
+        model = models[0] if len(models) == 1 else None
         if model is None:
             return None
     return list(model.model_fields) if model is not None else None
@@ -279,7 +319,7 @@ def _error_text(e, model=None) -> str:
         text = f"unknown key '{key}' (value {shown})"
         keys = _keys_at(model, loc[:-1]) if model is not None and loc else None
         if keys:
-            if model is Scenario and len(loc) == 1:
+            if isinstance(model, type) and issubclass(model, Scenario) and len(loc) == 1:
                 keys = keys + ["extends"]
             close = difflib.get_close_matches(str(key), keys, n=1)
             text = f"unknown key '{key}' (value {shown}{f'; did you mean {close[0]!r}?' if close else ''}); " \
@@ -287,6 +327,8 @@ def _error_text(e, model=None) -> str:
         return text
     if t == "missing":
         return "required key is missing"
+    if t == "unknown_component":
+        return e["msg"]
     if t == "literal_error":
         return f"{shown} is not allowed; {e['msg'][0].lower() + e['msg'][1:]}"
     msg = e["msg"]

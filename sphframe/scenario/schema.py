@@ -1,15 +1,29 @@
 """The scenario file format (schema version 1), as pydantic models.
 
-Component blocks (``kernel``, ``equation_of_state``, each of ``terms``, ``boundaries``,
-``particles[].initial_condition``, ``integrator``) are mappings with a ``name`` and that
-component's parameters; they are validated against the component's own ``Params`` model when the
-scenario is built, so the top-level model keeps them as mappings.
+Two models describe a scenario, the second made from the first:
+
+* :class:`Scenario`, the file format: component blocks (``kernel``, ``equation_of_state``, each of
+  ``terms``, ``boundaries``, ``particles[].initial_condition``, ``integrator``) are mappings with a
+  ``name`` and that component's parameters.  Reading a file validates this model.
+* :func:`scenario_model` (``registry``): the same model with every component block typed as one
+  pydantic *discriminated union per kind*, keyed on ``name``, whose options are the registered
+  components' ``Params`` models (each with a ``name: Literal[...]`` field added).  The build
+  validates the scenario against it (so a component parameter error carries its YAML path, e.g.
+  ``terms[2].nu``), and ``sphframe schema`` is its JSON Schema (:mod:`.jsonschema`): validation,
+  error paths and the schema come from this one model.
+
+:func:`component_at` maps a pydantic error location of the typed model (which holds the union's
+tag, e.g. ``('terms', 2, 'morris_viscosity', 'nu')``) to the YAML path (``terms[2].nu``) and the
+component class it is in.
 """
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+import weakref
+from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, create_model, field_validator,
+                      model_validator)
+from pydantic_core import PydanticCustomError
 
 SCHEMA_VERSION = 1
 
@@ -120,3 +134,108 @@ class Scenario(_Strict):
         if not isinstance(v, list):
             raise ValueError(f"{info.field_name} must be a list of mappings, e.g. [{{name: ...}}, ...]")
         return v
+
+
+# -- the scenario model generated from the registry -------------------------------------------------------
+#: where component blocks sit: (the block's location pattern, the kind); ``int`` stands for a list index
+COMPONENT_SLOTS: tuple = (
+    (("kernel",), "kernel"),
+    (("equation_of_state",), "equation_of_state"),
+    (("integrator",), "integrator"),
+    (("terms", int), "term"),
+    (("boundaries", int), "boundary"),
+    (("particles", int, "initial_condition"), "initial_condition"),
+)
+
+
+def _matches(pattern, loc) -> bool:
+    return len(loc) >= len(pattern) and all(
+        isinstance(x, int) if p is int else x == p for p, x in zip(pattern, loc))
+
+
+def component_at(loc, registry) -> tuple[tuple, type | None, tuple]:
+    """``(yaml_loc, component class or None, loc inside the component)`` for a pydantic error
+    location of :func:`scenario_model`; the union's tag (the component name) is dropped."""
+    loc = tuple(loc)
+    for pattern, kind in COMPONENT_SLOTS:
+        if not _matches(pattern, loc):
+            continue
+        n = len(pattern)
+        rest = loc[n:]
+        cls = None
+        if rest and isinstance(rest[0], str) and rest[0] in registry.components[kind]:
+            cls = registry.components[kind][rest[0]]
+            opts = registry.components[kind]
+            if len(opts) > 1:  # a discriminated union puts the tag into the location
+                rest = rest[1:]
+        elif len(registry.components[kind]) == 1:
+            cls = next(iter(registry.components[kind].values()))
+        return loc[:n] + rest, cls, rest
+    return loc, None, ()
+
+
+def _block_check(kind: str, registry, what: str):
+    """Before the union: a mapping with a string ``name`` that names an installed component."""
+    def check(v):
+        if not isinstance(v, dict):
+            raise PydanticCustomError("component_mapping", f"{what} must be a mapping with a 'name' key, e.g. "
+                                      "{{name: ...}}")
+        if "name" not in v:
+            raise PydanticCustomError("component_name_missing", f"{what} needs a 'name'")
+        if not isinstance(v["name"], str):
+            raise PydanticCustomError("component_name_type", f"{what} 'name' must be a string")
+        try:
+            registry.get(kind, v["name"])
+        except LookupError as exc:
+            raise PydanticCustomError("unknown_component", str(exc).replace("{", "{{").replace("}", "}}")) from None
+        return v
+    return check
+
+
+def _option(kind: str, cls) -> type[BaseModel]:
+    """``cls.Params`` with ``name: Literal[cls.name]`` added: one option of the kind's union."""
+    model = create_model(f"{kind}.{cls.name}", __base__=cls.Params, __module__=cls.Params.__module__,
+                         name=(Literal[cls.name], Field(description=cls.summary())))
+    model.__doc__ = (cls.__doc__ or "").strip() or None
+    model.sphframe_component = cls
+    return model
+
+
+def component_type(kind: str, registry, what: str):
+    """The type of one ``kind`` block: the discriminated union of the registered components."""
+    options = [_option(kind, registry.components[kind][n]) for n in sorted(registry.components[kind])]
+    if len(options) > 1:
+        union: Any = Annotated[Union[tuple(options)], Field(discriminator="name")]
+    elif options:
+        union = options[0]
+    else:
+        union = dict[str, Any]
+    return Annotated[union, BeforeValidator(_block_check(kind, registry, what))]
+
+
+_MODELS: dict[int, tuple] = {}
+
+
+def scenario_model(registry) -> type[Scenario]:
+    """:class:`Scenario` with every component block typed by the components in ``registry``
+    (built once per registry)."""
+    hit = _MODELS.get(id(registry))
+    if hit is not None and hit[0]() is registry:
+        return hit[1]
+    group = create_model("Group", __base__=Group, __module__=__name__, initial_condition=(
+        component_type("initial_condition", registry, "initial_condition"),
+        Field(description="initial condition component: {name: ..., ...}")))
+    term = component_type("term", registry, "this entry")
+    boundary = component_type("boundary", registry, "this entry")
+    model = create_model(
+        "Scenario", __base__=Scenario, __module__=__name__,
+        particles=(list[group], Field(min_length=1, description="particle groups, each made by an initial condition")),
+        kernel=(component_type("kernel", registry, "kernel"), Field(description="the smoothing kernel")),
+        equation_of_state=(Optional[component_type("equation_of_state", registry, "equation_of_state")],
+                           Field(None, description="the equation of state (none for a scene without pressure)")),
+        terms=(list[term], Field(default_factory=list, description="the physics terms, in any order")),
+        boundaries=(list[boundary], Field(default_factory=list, description="boundaries, each on some axes")),
+        integrator=(component_type("integrator", registry, "integrator"), Field(description="the time integrator")),
+    )
+    _MODELS[id(registry)] = (weakref.ref(registry), model)
+    return model

@@ -177,14 +177,16 @@ def test_schema_is_valid_json_with_every_kernel():
     def no_constants(name):  # NaN / Infinity are not JSON
         raise ValueError(name)
     schema = json.loads(res.stdout, parse_constant=no_constants)
-    props = schema["properties"]
-    kernel_names = {o["properties"]["name"]["const"] for o in props["kernel"]["oneOf"]}
+    full = schema["$defs"]["Scenario"]  # a file without 'extends' (tests/unit/test_schema.py validates with it)
+    props = full["properties"]
+    kernel_names = set(props["kernel"]["properties"]["name"]["enum"])
     assert kernel_names == set(default_registry().names("kernel"))
     assert set(KERNELS) <= kernel_names
-    term_names = {o["properties"]["name"]["const"] for o in props["terms"]["items"]["oneOf"]}
+    term_names = set(schema["$defs"][props["terms"]["items"]["$ref"].split("/")[-1]]["properties"]["name"]["enum"]) \
+        if "$ref" in props["terms"]["items"] else set(props["terms"]["items"]["properties"]["name"]["enum"])
     assert "pressure_gradient" in term_names
     assert "extends" in props
-    assert schema["additionalProperties"] is False
+    assert full["additionalProperties"] is False
 
 
 # -- a failing scenario loses nothing ----------------------------------------------------------------------

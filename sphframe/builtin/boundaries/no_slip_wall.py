@@ -98,7 +98,7 @@ class NoSlipWallParams(BoundaryParams):
         "pairwise ratio similarly)")
     acceleration: list[float] | None = Field(
         None, description="body acceleration g in the wall-pressure extrapolation (default: the sum of the scene's "
-        "body_force terms)", json_schema_extra={"units": "length time-2"})
+        "accelerations of the scene's body-force terms)", json_schema_extra={"units": "length time-2"})
 
     @field_validator("velocity")
     @classmethod
@@ -159,6 +159,7 @@ class NoSlipWall(Boundary):
     """
 
     name: ClassVar[str] = "no_slip_wall"
+    metric: ClassVar[str | None] = "channel_flow"
     reference: ClassVar[str] = "Adami, Hu & Adams (2012) JCP 231, 7057; Morris, Fox & Zhu (1997) JCP 136, 214"
     Params = NoSlipWallParams
     group: ClassVar[str] = "wall"
@@ -281,9 +282,10 @@ class NoSlipWall(Boundary):
         if self._accel is not None:  # its length is checked in generate()
             return np.asarray(self._accel, float)
         g = np.zeros(sim.dim)
-        for t in sim.terms:
-            if t.name == "body_force":
-                g += np.asarray(t.params.acceleration, float)
+        for t in sim.terms:  # every term that declares a body acceleration (Term.body_acceleration)
+            acc = t.body_acceleration() if hasattr(t, "body_acceleration") else None
+            if acc is not None:
+                g += np.asarray(acc, float)
         return g
 
     def prepare(self, sim, ready) -> None:
@@ -306,7 +308,7 @@ class NoSlipWall(Boundary):
         zero = self._zero
         have_p = "p" in ready and "p" in f
         S, sv, sp, sg, srho, sd, sc = _wall_sums_for(type(sim.kernel))(
-            f["x"], sim._box, sim._pmask, start, idx, w0, w1, self._solid, f["v"],
+            f["x"], sim.box, sim.periodic_mask, start, idx, w0, w1, self._solid, f["v"],
             f["p"] if have_p else zero, f["rho"] if "rho" in f else self._rho_uniform,
             f["c"] if ("c" in f and "c" in ready) else zero, self._g, self._face, self._face_axis, inv_h, cw,
             float(sim.kernel.q_max))

@@ -68,3 +68,7 @@ class IdealGas(EquationOfState):
 
     def compiled(self) -> Compiled:
         return Compiled(particle=_particle, constants=self.constants())
+
+    def heat_capacity(self) -> float:
+        """c_v."""
+        return float(self.params.c_v)

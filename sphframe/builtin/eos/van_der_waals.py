@@ -152,7 +152,14 @@ class VanDerWaals(EquationOfState):
             f = _particle if self.params.sound_speed == "repulsive" else _particle_floored
         return Compiled(particle=f, constants=self.constants())
 
-    def initial_energy(self, rho, T, rho_lr=None):
-        """U from (rho, T); in long-range mode the cohesive energy uses the long density."""
-        r = rho_lr if (self.params.cohesion == "long_range" and rho_lr is not None) else rho
-        return self.U_of(r, T)
+    def heat_capacity(self) -> float:
+        """c_v (default k_B)."""
+        return float(self.params.c_v if self.params.c_v is not None else self.params.k_B)
+
+    def initial_state(self, fields, given):
+        """U = c_v T - a rho from the given T; in long-range mode the cohesive energy uses the long
+        density rho_lr (as T does)."""
+        if "T" not in given:
+            raise ValueError("the initial conditions give no temperature or internal energy")
+        r = fields["rho_lr"] if self.params.cohesion == "long_range" and "rho_lr" in fields else fields["rho"]
+        return {"U": self.U_of(r, given["T"])}

@@ -73,6 +73,7 @@ class SineTemperature(InitialCondition):
     """
 
     name: ClassVar[str] = "sine_temperature"
+    metric: ClassVar[str | None] = "heat_sine"
     reference: ClassVar[str] = "Cleary & Monaghan (1999) JCP 148, 227; Carslaw & Jaeger (1959) sec. 2.2"
     Params = SineTemperatureParams
     writes: ClassVar[tuple] = ("x", "v", "m", "rho", "T")

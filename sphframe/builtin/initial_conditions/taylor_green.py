@@ -35,6 +35,7 @@ class TaylorGreenVortex(InitialCondition):
     """
 
     name: ClassVar[str] = "taylor_green_vortex"
+    metric: ClassVar[str | None] = "taylor_green"
     reference: ClassVar[str] = "Taylor & Green (1937) Proc. R. Soc. A 158, 499"
     Params = TaylorGreenParams
     writes: ClassVar[tuple] = ("x", "v", "m", "rho")

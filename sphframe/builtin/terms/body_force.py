@@ -43,8 +43,6 @@ class BodyForce(Term):
             raise ValueError(f"acceleration has {len(g)} components but the domain is {self.context.dim}D")
         return Compiled(particle=_particle, constants=g)
 
-    def max_time_step(self, fields, context):
-        import math
-
-        g = math.sqrt(sum(a * a for a in self.params.acceleration))
-        return None if g == 0 else 0.25 * math.sqrt(context.h / g)
+    def body_acceleration(self) -> tuple[float, ...]:
+        """g (walls and the time-step criterion take it from here)."""
+        return tuple(float(a) for a in self.params.acceleration)

@@ -13,17 +13,10 @@ from ..fields import HEAT_FLUX
 
 
 def _cv(context) -> float:
+    """The scene's heat capacity, declared by its equation of state (1 when it declares none)."""
     eos = getattr(context, "eos", None)
-    if eos is not None:
-        p = eos.params
-        for attr in ("c_v",):
-            v = getattr(p, attr, None)
-            if v:
-                return float(v)
-        kb = getattr(p, "k_B", None)
-        if kb:
-            return float(kb)
-    return 1.0
+    cv = eos.heat_capacity() if eos is not None else None
+    return float(cv) if cv else 1.0
 
 
 @njit(**JIT)
