@@ -98,13 +98,20 @@ def _term(sc, *names):
 
 
 # -- the scenario's components, for their contracts (heat capacity, body acceleration, diffusivity) --------
-def _component(sc, kind, spec, eos=None):
-    """The component of the block ``spec`` (through the installed registry), in a bare build context."""
-    from ..components.base import BuildContext
+def _registry(source):
+    """The registry a Simulation was built with, else the installed components'."""
     from ..registry import default_registry
 
+    reg = getattr(source, "registry", None) if _is_simulation(source) else None
+    return reg if reg is not None else default_registry()
+
+
+def _component(sc, kind, spec, reg, eos=None):
+    """The component of the block ``spec`` (looked up in ``reg``), in a bare build context."""
+    from ..components.base import BuildContext
+
     try:
-        cls = default_registry().get(kind, spec.get("name"))
+        cls = reg.get(kind, spec.get("name"))
     except LookupError as exc:
         raise ValueError(f"the run's scenario uses a component that is not installed: {exc}") from None
     params = cls.Params.model_validate({k: v for k, v in spec.items() if k != "name"})
@@ -112,38 +119,35 @@ def _component(sc, kind, spec, eos=None):
     return cls(params, BuildContext(dim=int(dom.get("dim", 1)), bounds=dom.get("bounds"), eos=eos))
 
 
-def _eos(sc):
+def _eos(sc, reg):
     spec = sc.get("equation_of_state")
-    return _component(sc, "equation_of_state", spec) if spec else None
+    return _component(sc, "equation_of_state", spec, reg) if spec else None
 
 
-def _body_acceleration(sc, dim):
+def _body_acceleration(sc, dim, reg):
     """Sum of the accelerations of the terms that declare one (:meth:`Term.body_acceleration`)."""
     from ..components.term import Term
-    from ..registry import default_registry
 
     g = np.zeros(dim)
     for spec in sc.get("terms", []) or []:
-        cls = default_registry().components["term"].get(spec.get("name"))
+        cls = reg.components["term"].get(spec.get("name"))
         if cls is None or cls.body_acceleration is Term.body_acceleration:
             continue
-        acc = _component(sc, "term", spec).body_acceleration()
+        acc = _component(sc, "term", spec, reg).body_acceleration()
         if acc is not None:
             g += np.asarray(acc, float)
     return g
 
 
-def _thermal_diffusivity(sc, density):
+def _thermal_diffusivity(sc, density, reg):
     """kappa/(rho c_v) of the first heat-conduction term (category ``conduction``) at ``density``,
     from its :meth:`max_diffusivity` (with the EOS's heat capacity); None without one."""
-    from ..registry import default_registry
-
-    eos = _eos(sc)
+    eos = _eos(sc, reg)
     for spec in sc.get("terms", []) or []:
-        cls = default_registry().components["term"].get(spec.get("name"))
+        cls = reg.components["term"].get(spec.get("name"))
         if cls is None or cls.category != "conduction":
             continue
-        for part in _component(sc, "term", spec, eos=eos).parts():
+        for part in _component(sc, "term", spec, reg, eos=eos).parts():
             d = part.max_diffusivity({"rho": np.array([float(density)])})
             if d is not None:
                 return float(d)
@@ -248,7 +252,7 @@ def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
     Lax = float(hi[ax] - lo[ax])
     k = 2.0 * math.pi * p.modes / Lax
     if alpha is None:
-        alpha = _thermal_diffusivity(sc, p.density)
+        alpha = _thermal_diffusivity(sc, p.density, _registry(source))
         if alpha is None:
             raise ValueError("no heat conduction term in the scenario; give alpha")
     st = state_of(source, frame)
@@ -317,7 +321,7 @@ def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
     dim = int(sc["domain"]["dim"])
     lo, hi = sc["domain"]["bounds"][a]
     L = float(hi - lo)
-    g = _body_acceleration(sc, dim)
+    g = _body_acceleration(sc, dim, _registry(source))
     if g[a] != 0.0:
         raise ValueError("the body force has a component normal to the walls; no channel-flow solution")
     vel = {}
@@ -377,7 +381,7 @@ def heat_slabs_errors(source, alpha=None, axis=0, frame: int = -1) -> dict:
     lo, hi = sc["domain"]["bounds"][axis]
     L = float(hi - lo)
     if alpha is None:
-        alpha = _thermal_diffusivity(sc, float(ics[0].get("density", 1.0)))
+        alpha = _thermal_diffusivity(sc, float(ics[0].get("density", 1.0)), _registry(source))
         if alpha is None:
             raise ValueError("no heat conduction term in the scenario; give alpha")
     st = state_of(source, frame)

@@ -24,6 +24,7 @@ import yaml
 from pydantic import Field
 
 from sphframe import Compiled, Params, Term, hookimpl
+from sphframe.analysis import errors
 from sphframe.builtin.eos import ideal_gas
 from sphframe.builtin.terms import body_force
 from sphframe.components.eos import EquationOfState
@@ -172,3 +173,19 @@ def test_time_step_takes_the_third_party_body_force(sim):
     assert term.max_time_step(sim.fields, sim.context) == pytest.approx(expected, rel=1e-14)
     assert Term.max_time_step(next(t for t in sim.terms if t.name == "summation_density"),
                               sim.fields, sim.context) is None
+
+
+def test_analysis_takes_the_contracts(sim):
+    sc = errors.scenario_of(sim)
+    # the thermal diffusivity of the heat-conduction term, with the third-party EOS's heat capacity
+    assert errors._thermal_diffusivity(sc, 2.0, sim.registry) == pytest.approx(KAPPA / (2.0 * CAP), rel=1e-14)
+    # the channel-flow metric finds the third-party body force (here normal to the walls: no solution)
+    with pytest.raises(ValueError, match="normal to the walls"):
+        errors.channel_flow_errors(sim)
+
+
+def test_geometry_api(sim):
+    np.testing.assert_array_equal(sim.periodic_mask, [True, False])
+    np.testing.assert_array_equal(sim.box, [0.8, 1.0])
+    got = sim.minimum_image([[0.7, 0.5], [-0.5, -0.9], [0.3, 0.0]])
+    np.testing.assert_allclose(got, [[0.7 - 0.8, 0.5], [-0.5 + 0.8, -0.9], [0.3, 0.0]], rtol=0, atol=1e-15)
