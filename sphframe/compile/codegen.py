@@ -49,6 +49,10 @@ def _ref(func) -> tuple[str, str]:
     return mod, qual
 
 
+#: public name of :func:`_ref`, for code outside compile/ that generates an import of a function
+import_ref = _ref
+
+
 def _source_fingerprint(modules) -> str:
     h = hashlib.sha256()
     for mod in sorted(modules):

@@ -73,7 +73,7 @@ def _wall_sums_for(kernel_cls):
     if fn is None:
         from ...compile import codegen
 
-        mod, qual = codegen._ref(kernel_cls.shape)
+        mod, qual = codegen.import_ref(kernel_cls.shape)
         src = _SUMS_SRC.format(mod=mod, qual=qual)
         fn = codegen.load(src, codegen.fingerprint(src, {mod}), prefix="sphframe_wall").wall_sums
         _sums_cache[kernel_cls] = fn
