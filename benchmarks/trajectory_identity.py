@@ -6,9 +6,9 @@
 ``record`` builds every scenario of ``scenarios/`` in this process, runs ``--steps`` steps and
 saves every allocated field (and the time) to ``DIR/<scenario>.npz``; ``compare`` does the same
 and checks each field with ``np.array_equal`` against the recording, printing one line per
-scenario and exiting 1 if anything differs.  ``binary_collision`` needs a drop file: the script
-writes a small one first (``DIR/drop.nc``: drop_formation after 2 steps) and points the scenario
-at it with an override.  Run with ``NUMBA_NUM_THREADS=1`` so that reductions are deterministic.
+scenario and exiting 1 if anything differs.  Scenarios that read a drop file (``from_netcdf``:
+binary_collision, capillary_oscillation) get a small one that ``record`` writes first
+(``DIR/drop.nc``: drop_formation after 2 steps; ``compare`` reuses it), through an override.  Run with ``NUMBA_NUM_THREADS=1`` so that reductions are deterministic.
 """
 from __future__ import annotations
 
