@@ -40,6 +40,10 @@ class IntegratorParams(Params):
 
 
 class Integrator(Component):
+    """Base class of time integrators: :meth:`step` advances ``sim.evolved`` by ``dt``, calling
+    ``sim.evaluate()`` for the rates; the time step comes from ``params.dt`` (:class:`TimeStep`),
+    given as a mapping or, for a fixed step, a number (``dt: 0.01``; the JSON Schema says so too)."""
+
     kind: ClassVar[str] = "integrator"
     Params: ClassVar[type[Params]] = IntegratorParams
     #: rate evaluations per step (for cost accounting)
