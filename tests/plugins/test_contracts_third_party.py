@@ -118,6 +118,7 @@ SCENE = {
     # force and cfl at their largest so that the body-force criterion is the binding one
     "integrator": {"name": "leapfrog", "dt": {"cfl": 2.0, "force": 2.0}},
     "run": {"end_time": 1.0},
+    "output": {"fields": ["rho", "T", "U", "tag"]},
 }
 
 
@@ -189,3 +190,11 @@ def test_geometry_api(sim):
     np.testing.assert_array_equal(sim.box, [0.8, 1.0])
     got = sim.minimum_image([[0.7, 0.5], [-0.5, -0.9], [0.3, 0.0]])
     np.testing.assert_allclose(got, [[0.7 - 0.8, 0.5], [-0.5 + 0.8, -0.9], [0.3, 0.0]], rtol=0, atol=1e-15)
+
+
+def test_the_builder_gives_each_particle_its_group_index(sim):
+    (fluid, f0, nf), (wall, w0, nw) = sim.groups
+    assert (fluid, wall) == ("fluid", "wall") and nw > 0
+    tag = sim.fields["tag"]
+    assert tag.dtype == "int32"
+    np.testing.assert_array_equal(tag, [0] * nf + [1] * nw)
