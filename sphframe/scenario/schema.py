@@ -194,7 +194,8 @@ def _block_check(kind: str, registry, what: str):
 
 def _option(kind: str, cls) -> type[BaseModel]:
     """``cls.Params`` with ``name: Literal[cls.name]`` added: one option of the kind's union."""
-    model = create_model(f"{kind}.{cls.name}", __base__=cls.Params, __module__=cls.Params.__module__,
+    title = "".join(w.capitalize() for w in kind.split("_"))
+    model = create_model(f"{title}_{cls.name}", __base__=cls.Params, __module__=cls.Params.__module__,
                          name=(Literal[cls.name], Field(description=cls.summary())))
     model.__doc__ = (cls.__doc__ or "").strip() or None
     model.sphframe_component = cls
@@ -237,5 +238,7 @@ def scenario_model(registry) -> type[Scenario]:
         boundaries=(list[boundary], Field(default_factory=list, description="boundaries, each on some axes")),
         integrator=(component_type("integrator", registry, "integrator"), Field(description="the time integrator")),
     )
+    for key in [k for k, (ref, _) in _MODELS.items() if ref() is None]:
+        del _MODELS[key]
     _MODELS[id(registry)] = (weakref.ref(registry), model)
     return model
