@@ -1,20 +1,48 @@
 """sphframe: plugin-composed Smoothed Particle Hydrodynamics.
 
-Public names for scenario users and plugin authors.
+Public names for scenario users and plugin authors.  They are imported on first use (PEP 562), so
+``import sphframe`` (and ``sphframe --help`` / ``--version``) stays light: it imports neither numba
+nor xarray, dask or matplotlib until a name that needs them is used.
+
+>>> import sphframe
+>>> sim = sphframe.load("scenarios/taylor_green_2d.yaml")     # build (and compile) a simulation
+>>> ds = sphframe.open_run("tg.nc")                            # a run's dataset, with ds.sph
 """
+from __future__ import annotations
+
+import importlib
+
 __version__ = "0.1.0"
 
-from .components.base import BuildContext, Compiled, Component, Operation, Params  # noqa: E402
-from .components.boundary import Boundary, BoundaryParams  # noqa: E402
-from .components.eos import EquationOfState  # noqa: E402
-from .components.initial_condition import InitialCondition  # noqa: E402
-from .components.integrator import Integrator, IntegratorParams, TimeStep  # noqa: E402
-from .components.kernel import Kernel, KernelParams  # noqa: E402
-from .components.term import Term  # noqa: E402
-from .errors import ScenarioError, SimulationError  # noqa: E402
-from .fields import FieldSpec  # noqa: E402
-from .plugins import hookimpl  # noqa: E402
-from .analysis.diagnostics import Diagnostic  # noqa: E402
+#: public name -> module that defines it
+_PUBLIC = {
+    "BuildContext": ".components.base", "Compiled": ".components.base", "Component": ".components.base",
+    "Operation": ".components.base", "Params": ".components.base",
+    "Boundary": ".components.boundary", "BoundaryParams": ".components.boundary",
+    "EquationOfState": ".components.eos",
+    "InitialCondition": ".components.initial_condition",
+    "Integrator": ".components.integrator", "IntegratorParams": ".components.integrator",
+    "TimeStep": ".components.integrator",
+    "Kernel": ".components.kernel", "KernelParams": ".components.kernel",
+    "Term": ".components.term",
+    "ScenarioError": ".errors", "SimulationError": ".errors",
+    "FieldSpec": ".fields",
+    "hookimpl": ".plugins",
+    "Diagnostic": ".analysis.diagnostics",
+}
+
+
+def __getattr__(name):
+    mod = _PUBLIC.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'sphframe' has no attribute {name!r}")
+    value = getattr(importlib.import_module(mod, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC))
 
 
 def load(path, overrides=(), **kw):
@@ -24,8 +52,15 @@ def load(path, overrides=(), **kw):
     return build_from_file(path, overrides, **kw)
 
 
-__all__ = [
-    "__version__", "BuildContext", "Compiled", "Component", "Operation", "Params", "Boundary", "BoundaryParams",
-    "EquationOfState", "InitialCondition", "Integrator", "IntegratorParams", "TimeStep", "Kernel", "KernelParams",
-    "Term", "ScenarioError", "SimulationError", "FieldSpec", "hookimpl", "Diagnostic", "load",
-]
+def open_run(path, **kw):
+    """Open a run file written by ``sphframe run`` as an ``xarray.Dataset`` with the ``ds.sph``
+    accessor registered (``ds.sph.time_series()``, ``ds.sph.radial_profile()``, ...).  Keyword
+    arguments go to ``xarray.open_dataset``."""
+    import xarray as xr
+
+    from .analysis import accessor  # noqa: F401  (registers ds.sph)
+
+    return xr.open_dataset(path, **kw)
+
+
+__all__ = ["__version__", *_PUBLIC, "load", "open_run"]

@@ -98,7 +98,9 @@ def get_plugin_manager(autoload: bool | None = None, extra_plugins=()) -> pluggy
                 continue
             try:
                 obj = ep.load()
-            except Exception as exc:  # a broken plugin must not take the others down
+            except KeyboardInterrupt:
+                raise
+            except BaseException as exc:  # a broken plugin (even one calling sys.exit) must not take the others down
                 _problem(state, dist, ep.name, f"failed to import ({type(exc).__name__}: {exc}); skipped")
                 continue
             _register(pm, state, ep.name, obj, dist, version, getattr(ep, "value", ep.name))
@@ -129,3 +131,29 @@ def _problem(state: PluginState, dist: str, plugin: str, message: str) -> None:
     p = PluginProblem(dist, plugin, message)
     state.problems.append(p)
     warnings.warn(str(p), PluginWarning, stacklevel=3)
+
+
+def plugin_label(pm, plugin) -> str:
+    """``plugin 'name' from distribution 'dist'`` for a registered plugin object."""
+    name = pm.get_name(plugin) or getattr(plugin, "__name__", repr(plugin))
+    info = getattr(pm, "sphframe_state", PluginState()).plugins.get(name)
+    return f"plugin '{name}' from distribution '{info.distribution if info else '?'}'"
+
+
+def call_validate_hooks(pm, simulation) -> None:
+    """Call each plugin's ``sphframe_validate_simulation`` in turn.  A ``ScenarioError`` it raises
+    (a refusal) is re-raised naming the plugin; any other exception is a bug of that plugin,
+    reported as a ScenarioError naming it and its distribution."""
+    from .errors import ScenarioError
+
+    for impl in reversed(pm.hook.sphframe_validate_simulation.get_hookimpls()):
+        who = plugin_label(pm, impl.plugin)
+        try:
+            impl.function(simulation=simulation)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{who} refused the simulation: {exc.message}", path=exc.path,
+                                source=exc.source) from None
+        except Exception as exc:  # noqa: BLE001 - attributed, never a raw traceback
+            raise ScenarioError(f"{who}: its sphframe_validate_simulation hook raised {type(exc).__name__}: {exc} "
+                                f"(a bug in that plugin; block it with {BLOCK_ENV}={pm.get_name(impl.plugin)})"
+                                ) from None

@@ -8,6 +8,8 @@ that two distributions both provide is *ambiguous*: using it is an error naming 
 from __future__ import annotations
 
 import difflib
+import keyword
+import re
 import warnings
 from dataclasses import dataclass, field
 
@@ -40,6 +42,13 @@ KINDS = tuple(REGISTER_HOOKS)
 
 @dataclass
 class Registry:
+    """The installed components by kind and name (:func:`default_registry` for this process).
+
+    ``components[kind][name]`` is the class; :meth:`get` looks one up (an unknown name lists the
+    installed ones); :meth:`names` lists the usable names; :meth:`all` yields ``(kind, name,
+    class)``.  ``problems`` holds what was wrong with the plugins (also shown as warnings).
+    """
+
     components: dict[str, dict[str, type]] = field(default_factory=lambda: {k: {} for k in KINDS})
     #: kind -> name -> list of distributions that all provide it
     ambiguous: dict[str, dict[str, list[str]]] = field(default_factory=lambda: {k: {} for k in KINDS})
@@ -47,6 +56,8 @@ class Registry:
     plugin_manager: object = None
 
     def names(self, kind: str) -> list[str]:
+        """Sorted names usable in a scenario for ``kind`` (``"term"``, ``"kernel"``, ...), the
+        ambiguous ones included (using one of those is an error naming both distributions)."""
         return sorted(set(self.components[kind]) | set(self.ambiguous[kind]))
 
     def get(self, kind: str, name: str) -> type:
@@ -100,6 +111,7 @@ def build_registry(pm=None) -> Registry:
                     bad = cls.metadata_problems()
                 except Exception as exc:
                     bad = [f"checking its metadata raised {type(exc).__name__}: {exc}"]
+                bad += _identifier_problems(cls)
                 if bad:
                     _problem(reg, dist, impl.plugin_name,
                              f"{kind} class {cls.__module__}.{cls.__qualname__} skipped: " + "; ".join(bad))
@@ -116,10 +128,39 @@ def build_registry(pm=None) -> Registry:
                              f"{kind} name '{name}' is provided by both '{first}' and '{dist}'; "
                              "neither can be used until one is removed")
                     continue
+                for pname in _undescribed(cls):
+                    _problem(reg, dist, impl.plugin_name,
+                             f"{kind} '{name}': parameter '{pname}' has no description (give "
+                             f"Field(..., description=...); `sphframe components` and the JSON Schema show it)")
                 cls.distribution = dist
                 seen[name] = dist
                 reg.components[kind][name] = cls
     return reg
+
+
+def _identifier_problems(cls) -> list[str]:
+    """Field names the generated code would use that are not Python identifiers."""
+    out = []
+    declared = [("reads", f) for f in _declared(cls, "reads")] + [("writes", f) for f in _declared(cls, "writes")]
+    declared += [("new_fields", getattr(fs, "name", fs)) for fs in _declared(cls, "new_fields")]
+    for where, f in declared:
+        if not (isinstance(f, str) and f.isidentifier() and not keyword.iskeyword(f)):
+            fix = re.sub(r"[^0-9a-zA-Z_]", "_", str(f))
+            out.append(f"field name {f!r} in '{where}' is not a Python identifier (letters, digits, underscores; "
+                       f"generated code names every field), e.g. {fix!r}")
+    return out
+
+
+def _declared(cls, attr) -> tuple:
+    v = getattr(cls, attr, ())
+    return tuple(v) if isinstance(v, (tuple, list)) else ()  # a property is checked when the loop is generated
+
+
+def _undescribed(cls) -> list[str]:
+    try:
+        return [n for n, f in cls.Params.model_fields.items() if not f.description]
+    except Exception:  # noqa: BLE001 - a broken Params is reported by metadata_problems
+        return []
 
 
 def _problem(reg: Registry, dist: str, plugin: str, message: str) -> None:
@@ -129,11 +170,23 @@ def _problem(reg: Registry, dist: str, plugin: str, message: str) -> None:
 
 
 _DEFAULT: Registry | None = None
+_DEFAULT_PM = None
+
+
+def default_plugin_manager():
+    """The plugin manager of this process (the default registry's, once built): loading the plugins
+    without building the registry, which imports and checks every component."""
+    global _DEFAULT_PM
+    if _DEFAULT is not None:
+        return _DEFAULT.plugin_manager
+    if _DEFAULT_PM is None:
+        _DEFAULT_PM = get_plugin_manager()
+    return _DEFAULT_PM
 
 
 def default_registry() -> Registry:
     """The registry of the installed components (built once per process)."""
     global _DEFAULT
     if _DEFAULT is None:
-        _DEFAULT = build_registry()
+        _DEFAULT = build_registry(default_plugin_manager())
     return _DEFAULT

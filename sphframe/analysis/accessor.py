@@ -1,7 +1,8 @@
 """``ds.sph``: SPH-aware analysis of a run's dataset.
 
->>> import xarray as xr, sphframe.analysis.accessor  # registers the accessor
->>> ds = xr.open_dataset("drop_formation.nc")
+>>> import sphframe
+>>> ds = sphframe.open_run("drop_formation.nc")   # xarray.open_dataset, with ds.sph registered
+
 >>> ds.sph.time_series()            # energies, momenta, radius, central density, T, clustering ...
 """
 from __future__ import annotations
@@ -10,6 +11,7 @@ import numpy as np
 import xarray as xr
 
 from . import drops
+from .diagnostics import time_series_diagnostics
 
 
 @xr.register_dataset_accessor("sph")
@@ -54,7 +56,10 @@ class SPHAccessor:
 
     # -- time series ---------------------------------------------------------------------------
     def time_series(self, exclude: float | None = None) -> xr.Dataset:
-        """Diagnostics of every frame.
+        """Diagnostics of every frame: every registered diagnostic that gives a time series
+        (:mod:`sphframe.analysis.diagnostics`: kinetic, internal and total energy, linear momentum,
+        also as ``momentum``, max speed, and any plugin's), plus the drop geometry (radius, central
+        density and pressure, shape, clustering) and the mean temperature.
 
         ``exclude``: depth below the surface left out of the "central" averages (default 2 H, the
         cohesion smoothing length if present in the scenario, else 2 h).
@@ -66,21 +71,13 @@ class SPHAccessor:
         if exclude is None:
             exclude = 2.0 * _cohesion_length(ds, self.smoothing_length)
         cols = {k: np.full(nt, np.nan) for k in (
-            "kinetic_energy", "internal_energy", "total_energy", "angular_momentum", "radius_equivalent",
-            "radius_profile", "central_density", "central_pressure", "mean_temperature", "clustering_index",
-            "n_clusters", "max_speed", "orientation", "elongation", "deformation")}
-        mom = np.zeros((nt, dim))
+            "angular_momentum", "radius_equivalent", "radius_profile", "central_density", "central_pressure",
+            "mean_temperature", "clustering_index", "n_clusters", "orientation", "elongation", "deformation")}
         com = np.zeros((nt, dim))
         for k in range(nt):
             f = self.frame(k)
             x, v, m = f["x"], f["v"], f["m"]
             com[k] = drops.centre_of_mass(x, m)
-            mom[k] = (m[:, None] * v).sum(0)
-            cols["kinetic_energy"][k] = 0.5 * np.sum(m * np.sum(v * v, axis=1))
-            cols["max_speed"][k] = np.sqrt(np.sum(v * v, axis=1)).max()
-            if "U" in f:
-                cols["internal_energy"][k] = np.sum(m * f["U"])
-                cols["total_energy"][k] = cols["kinetic_energy"][k] + cols["internal_energy"][k]
             if dim >= 2:
                 am = drops.angular_momentum(x, v, m)
                 cols["angular_momentum"][k] = am if dim == 2 else np.linalg.norm(am)
@@ -106,8 +103,12 @@ class SPHAccessor:
         if dim == 2:
             cols["orientation"] = 0.5 * np.unwrap(2 * cols["orientation"])
         out = xr.Dataset({k: ("time", v) for k, v in cols.items()}, coords={"time": ds["time"].values})
-        out["momentum"] = (("time", "spatial"), mom)
         out["centre_of_mass"] = (("time", "spatial"), com)
+        # energies, momentum, speeds ...: the registered diagnostics (built-in and plugins'), one implementation
+        for name, da in time_series_diagnostics(ds).items():
+            out[name] = (da.dims, da.values, da.attrs)
+        if "linear_momentum" in out:
+            out["momentum"] = out["linear_momentum"]  # the earlier name of the same series
         units = {"radius_equivalent": "length", "radius_profile": "length", "central_density": "mass length-3"}
         descriptions = {
             "kinetic_energy": "total kinetic energy sum m v^2/2",
@@ -129,6 +130,8 @@ class SPHAccessor:
             "centre_of_mass": "centre of mass",
         }
         for k, d in descriptions.items():
+            if k not in out:
+                continue
             out[k].attrs["long_name"] = d
             out[k].attrs["units"] = units.get(k, "1" if k in ("clustering_index", "n_clusters") else "")
         out.attrs["exclude"] = exclude

@@ -1,24 +1,44 @@
-"""Contract for diagnostics: named reductions of a run's dataset (time series or scalars)."""
+"""Contract for diagnostics: named reductions of a run's dataset (time series or scalars).
+
+The registered diagnostics (these built-ins and any plugin's, through
+``sphframe_register_diagnostics``) are the one implementation of the quantities they name:
+``ds.sph.time_series()`` and ``sphframe analyze`` take every one of them that gives a time series
+(a DataArray with dims ``("time",)`` or ``("time", "spatial")``).  This module does not import
+xarray (``import sphframe`` stays light); ``compute`` receives a dataset.
+"""
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-import xarray as xr
 
 from ..components.base import Component
 
+if TYPE_CHECKING:  # pragma: no cover
+    import xarray as xr
+
 
 class Diagnostic(Component):
+    """A named reduction of a run's dataset (``xarray.Dataset`` with dims time x particle x spatial).
+
+    Contract: class variables ``name``, ``reference``, a docstring with the formula, ``needs`` (the
+    data variables it reads) and ``units`` (a unit string, or ``"1"``); ``Params`` as for every
+    component (most diagnostics have none).  :meth:`compute` returns an ``xarray.DataArray``:
+    dims ``("time",)`` or ``("time", "spatial")`` for a time series (added to
+    ``ds.sph.time_series()`` and to the ``sphframe analyze`` table), any other shape for a
+    scalar summary.  :meth:`available` says whether a dataset has what it needs; it is checked
+    before :meth:`compute` is called.  ``sphframe.testing.check_diagnostic`` checks the contract.
+    """
+
     kind: ClassVar[str] = "diagnostic"
     #: fields of the dataset it needs
     needs: ClassVar[tuple[str, ...]] = ()
     units: ClassVar[str] = "1"
 
-    def compute(self, ds: xr.Dataset) -> xr.DataArray:  # pragma: no cover - contract
+    def compute(self, ds: "xr.Dataset") -> "xr.DataArray":  # pragma: no cover - contract
         raise NotImplementedError
 
-    def available(self, ds: xr.Dataset) -> bool:
+    def available(self, ds: "xr.Dataset") -> bool:
         return all(n in ds for n in self.needs)
 
 
@@ -82,4 +102,49 @@ class MaxSpeed(Diagnostic):
         return np.sqrt((ds["v"] ** 2).sum("spatial")).max("particle")
 
 
-BUILTIN_DIAGNOSTICS = [KineticEnergy, InternalEnergy, LinearMomentum, MaxSpeed]
+class TotalEnergy(Diagnostic):
+    """Total energy :math:`E = E_k + E_U = \\sum_i m_i (\\tfrac12 |v_i|^2 + U_i)` (kinetic plus internal).
+
+    Reference: Monaghan (1992) ARA&A 30, 543, sec. 3.
+    """
+
+    name: ClassVar[str] = "total_energy"
+    reference: ClassVar[str] = "Monaghan (1992) ARA&A 30, 543"
+    needs: ClassVar[tuple] = ("m", "v", "U")
+
+    def compute(self, ds):
+        return KineticEnergy().compute(ds) + InternalEnergy().compute(ds)
+
+
+BUILTIN_DIAGNOSTICS = [KineticEnergy, InternalEnergy, TotalEnergy, LinearMomentum, MaxSpeed]
+
+
+def time_series_diagnostics(ds, registry=None) -> dict:
+    """``{name: DataArray}`` of every registered diagnostic that is available for ``ds`` and gives a
+    time series; a failing one is skipped with a warning naming it and its distribution."""
+    import warnings
+
+    if registry is None:
+        from ..registry import default_registry
+
+        registry = default_registry()
+    out = {}
+    for name, cls in sorted(registry.components["diagnostic"].items()):
+        try:
+            d = cls()
+            if not d.available(ds):
+                continue
+            da = d.compute(ds)
+        except Exception as exc:  # noqa: BLE001 - a broken plugin diagnostic must not break the others
+            from ..plugins import PluginWarning
+
+            warnings.warn(f"diagnostic '{name}' ({cls.distribution}) failed: {type(exc).__name__}: {exc}",
+                          PluginWarning, stacklevel=2)
+            continue
+        if set(da.dims) == {"time", "spatial"}:
+            da = da.transpose("time", "spatial")
+        if tuple(da.dims) in (("time",), ("time", "spatial")):
+            da = da.drop_vars([c for c in da.coords if c != "time"])
+            da.attrs.setdefault("long_name", cls.summary())
+            out[name] = da
+    return out

@@ -21,6 +21,20 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
                   help="sphframe: plugin-composed SPH. Scenarios in YAML, results in netCDF.")
 
 
+def _version_callback(value: bool):
+    if value:
+        from .. import __version__
+
+        typer.echo(f"sphframe {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_version_callback, is_eager=True,
+                                       help="print the version and exit")):
+    """sphframe: plugin-composed SPH. Scenarios in YAML, results in netCDF."""
+
+
 def _fail(exc: BaseException, code: int = 2):
     typer.echo(f"error: {exc}", err=True)
     raise typer.Exit(code)
@@ -95,15 +109,44 @@ def run(
 def validate(
     scenario: str = typer.Argument(..., help="scenario YAML file"),
     set_: List[str] = typer.Option([], "--set", help="override a scenario value: KEY=VALUE"),
+    compile_: bool = typer.Option(False, "--compile", help="also build the simulation and compile its fused loops "
+                                  "(catches a plugin's compiled functions that do not compile)"),
 ):
     """Check a scenario (schema, component names and parameters, fields) without running it."""
     from ..scenario.validate import check_scenario
 
     try:
         report = check_scenario(scenario, set_)
+        if compile_:
+            from ..scenario.build import build_from_file
+
+            t0 = time.perf_counter()
+            sim = build_from_file(scenario, set_)
+            report += (f"\ncompiled {len(sim.loops)} fused loop(s) ({', '.join(sim.compiled_terms)}) in "
+                       f"{time.perf_counter() - t0:.1f} s")
     except SphframeError as exc:
         _fail(exc)
     typer.echo(report)
+
+
+cache_app = typer.Typer(no_args_is_help=True, help="The cache of generated and compiled loops.")
+app.add_typer(cache_app, name="cache")
+
+
+@cache_app.command("info")
+def cache_info():
+    """Where the cache is, how many generated modules and compiled files it holds, and their size."""
+    from ..compile import cache
+
+    typer.echo(cache.info())
+
+
+@cache_app.command("clear")
+def cache_clear():
+    """Remove the generated modules and numba's compiled files of them (they are made again on use)."""
+    from ..compile import cache
+
+    typer.echo(cache.clear())
 
 
 @app.command()
@@ -170,32 +213,20 @@ def analyze(
 ):
     """Diagnostics of a run: energies, momenta, drop radius, central density, temperature, clustering."""
     ds = _open_run(run_file)
-    import sphframe.analysis.accessor  # noqa: F401  (registers ds.sph)
+    from ..registry import default_registry
 
     sub = ds.isel(time=slice(None, None, every))
-    ts = sub.sph.time_series()
+    ts = sub.sph.time_series()  # the registered diagnostics (built-in and plugins') and the drop geometry
     cols = ["kinetic_energy", "total_energy", "angular_momentum", "radius_equivalent", "radius_profile",
             "central_density", "central_pressure", "mean_temperature", "clustering_index", "n_clusters"]
-    cols = [c for c in cols if np.isfinite(ts[c].values).any()]
     short = {"kinetic_energy": "E_kin", "total_energy": "E_tot", "angular_momentum": "L", "radius_equivalent": "R_eq",
              "radius_profile": "R_prof", "central_density": "rho_c", "central_pressure": "p_c",
              "mean_temperature": "T_mean", "clustering_index": "cluster", "n_clusters": "n_clust"}
-    # diagnostics registered by plugins (sphframe_register_diagnostics) that give a time series
-    from ..registry import default_registry
-
     for name, cls in sorted(default_registry().components["diagnostic"].items()):
-        if cls.distribution == "sphframe" or name in ts:
-            continue
-        try:
-            d = cls()
-            if d.available(sub):
-                da = d.compute(sub)
-                if da.dims == ("time",):
-                    ts[name] = da
-                    cols.append(name)
-                    short[name] = name[:11]
-        except Exception as exc:  # a broken plugin diagnostic must not break the table
-            typer.echo(f"warning: diagnostic '{name}' ({cls.distribution}) failed: {exc}", err=True)
+        if cls.distribution != "sphframe" and name in ts and ts[name].dims == ("time",) and name not in cols:
+            cols.append(name)  # a plugin's time-series diagnostic gets a column
+            short[name] = name[:11]
+    cols = [c for c in cols if c in ts and np.isfinite(ts[c].values).any()]
     typer.echo(f"{'time':>10} " + " ".join(f"{short[c]:>11}" for c in cols))
     for k in range(ts.sizes["time"]):
         typer.echo(f"{float(ts['time'][k]):10.4g} " + " ".join(f"{float(ts[c][k]):11.5g}" for c in cols))
@@ -379,14 +410,45 @@ def _open_run(path):
     return ds
 
 
-def _register_plugin_commands():
-    try:
-        from ..registry import default_registry
+def _builtin_command_names() -> set[str]:
+    names = {c.name or c.callback.__name__.replace("_", "-") for c in app.registered_commands}
+    return names | {g.name for g in app.registered_groups if g.name}
 
-        pm = default_registry().plugin_manager
-        pm.hook.sphframe_register_commands(app=app)
-    except Exception as exc:  # a broken plugin command must not break the CLI
+
+def _register_plugin_commands():
+    """Each plugin's ``sphframe_register_commands`` in turn (from the plugin manager: the registry
+    is not built, so ``sphframe --help`` stays fast).  A command whose name is a built-in one is
+    refused with a warning naming the plugin; a plugin that raises is named and skipped."""
+    try:
+        from ..plugins import plugin_label
+        from ..registry import default_plugin_manager
+
+        pm = default_plugin_manager()
+        impls = list(reversed(pm.hook.sphframe_register_commands.get_hookimpls()))
+    except Exception as exc:  # noqa: BLE001 - a broken plugin set must not break the CLI
         typer.echo(f"warning: a plugin failed to add its commands: {exc}", err=True)
+        return
+    builtin = _builtin_command_names()
+    for impl in impls:
+        n_cmd, n_grp = len(app.registered_commands), len(app.registered_groups)
+        try:
+            impl.function(app=app)
+        except (Exception, SystemExit) as exc:  # noqa: BLE001
+            del app.registered_commands[n_cmd:], app.registered_groups[n_grp:]
+            typer.echo(f"warning: a plugin failed to add its commands: {exc} ({plugin_label(pm, impl.plugin)})",
+                       err=True)
+            continue
+        for seq in (app.registered_commands, app.registered_groups):
+            start = n_cmd if seq is app.registered_commands else n_grp
+            for info in list(seq[start:]):
+                cb = getattr(info, "callback", None)
+                name = info.name or (cb.__name__.replace("_", "-") if cb is not None else None)
+                if name in builtin:
+                    seq.remove(info)
+                    typer.echo(f"warning: {plugin_label(pm, impl.plugin)} adds a command '{name}', the name of a "
+                               f"built-in sphframe command; refused (rename it)", err=True)
+                else:
+                    builtin.add(name)
 
 
 def _plugin_warnings_as_lines():
@@ -398,7 +460,9 @@ def _plugin_warnings_as_lines():
     original = warnings.showwarning
 
     def show(message, category, filename, lineno, file=None, line=None):
-        if isinstance(category, type) and issubclass(category, PluginWarning):
+        from ..compile.flags import CacheWarning
+
+        if isinstance(category, type) and issubclass(category, (PluginWarning, CacheWarning)):
             print(f"warning: {message}", file=file or sys.stderr)
         else:
             original(message, category, filename, lineno, file, line)
@@ -408,6 +472,11 @@ def _plugin_warnings_as_lines():
 
 def main():
     _plugin_warnings_as_lines()
+    if sys.argv[1:] == ["--version"]:  # before loading any plugin
+        from .. import __version__
+
+        typer.echo(f"sphframe {__version__}")
+        sys.exit(0)
     _register_plugin_commands()
     try:
         app()

@@ -3,7 +3,11 @@
 Numba cannot cache a closure that captures other compiled functions across processes (numba issue
 #6264), so composing closures would recompile every run.  Instead, for each composition we write a
 small Python module into the cache folder.  It imports each operation's module-level njit
-functions by name and defines one ``@njit(parallel=True, cache=True)`` function per loop.  The
+functions by name and defines one compiled function per loop, on the shared flags of
+:mod:`sphframe.compile.flags` (``PARALLEL``), and a plain entry point that passes the fields the
+loop only reads as read-only arrays.  :func:`module_source` assembles every generated module
+(the fused loops, :func:`elementwise`, the solid-wall sums) and :func:`load` writes and imports it,
+verifying the file on disk against the source.  The
 module's name is a hash of its source, of the source files of every part it calls, and of the
 numba and sphframe versions, so numba's own on-disk cache is valid for it, and any change to a part
 gives a new module.  Parameters are passed as run-time tuples, not literals: a parameter sweep
@@ -21,17 +25,24 @@ Inside a pair loop, for each particle i (parallel over i, gather form: no write 
 """
 from __future__ import annotations
 
+import glob
 import hashlib
 import importlib.util
 import inspect
+import keyword
 import os
+import pickle
+import re
 import sys
+import tempfile
 import threading
+import warnings
 
 import numba
 
 from .. import __version__
-from .flags import PARALLEL, cache_dir
+from . import runtime as _runtime  # noqa: F401  (its source is in every fingerprint)
+from .flags import CacheWarning, cache_dir
 
 _lock = threading.Lock()
 
@@ -71,8 +82,30 @@ class LoopPlan:
         self.hs = hs                      # distinct smoothing lengths of this loop (list of h_index)
 
 
-def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field_order: list[str]):
-    """Return (source, module fingerprint, imports) of the module for these loops."""
+def _identifier(name: str, what: str) -> str:
+    """``name`` if it can appear in generated code (a Python identifier, not a keyword), else TypeError."""
+    if not (isinstance(name, str) and name.isidentifier() and not keyword.iskeyword(name)):
+        raise TypeError(f"{what} {name!r} is not a valid identifier (letters, digits and underscores, not starting "
+                        f"with a digit, not a Python keyword); generated code names it, so rename it, e.g. "
+                        f"{re.sub(r'[^0-9a-zA-Z_]', '_', str(name))!r}")
+    return name
+
+
+def label(op) -> str:
+    """``term 'name' (distribution 'dist')``: how generated code and build errors name an operation."""
+    return f"{op.kind.replace('_', ' ')} '{op.name}' (distribution '{getattr(op, 'distribution', '?')}')"
+
+
+def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field_order: list[str], ops=None):
+    """Return (source, module fingerprint, entry points) of the module for these loops.
+
+    ``ops`` maps each plan item's tag to its operation (optional).  With it, every generated call
+    carries a comment naming its component and distribution, and the arrays an operation only
+    declares as reads are passed to it as read-only arrays: writing one fails compilation.  Each
+    loop ``loop_k`` is a plain Python function that makes those read-only views and calls the
+    compiled ``_loop_k``; ``PARTS['loop_k']`` lists what ``_loop_k`` calls (for build-time checks).
+    """
+    ops = ops or {}
     imports: dict[tuple[str, str], str] = {}
 
     def alias(func, what):
@@ -85,24 +118,37 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
     kdf = alias(kernel_cls.shape_derivative, "kdf")
     lines = []
     entry_points = []
+    parts_meta: dict[str, list] = {}
     for plan in plans:
         fields_used: list[str] = []
         for items in (plan.pair_ops, plan.particle_ops):
             for item in items:
                 for f in item[2]:
                     if f not in fields_used:
-                        fields_used.append(f)
+                        fields_used.append(_identifier(f, "field name"))
         for f, _ in plan.zero_rates:
             if f not in fields_used:
-                fields_used.append(f)
+                fields_used.append(_identifier(f, "field name"))
         fields_used.sort(key=field_order.index)
-        args = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in fields_used]
-        args += [f"C_{item[0]}" for item in plan.pair_ops + plan.particle_ops]
-        args += [f"K{k}" for k in plan.hs]
+        written = {f for f, _ in plan.zero_rates}
+        readonly: set[str] = set()
+        for item in plan.pair_ops + plan.particle_ops:
+            op = ops.get(item[0])
+            writes = set(op.writes) if op is not None else set(item[2])
+            written |= writes & set(item[2])
+            readonly |= set(item[2]) - writes
+        w_fields = [f for f in fields_used if f in written]
+        r_fields = [f for f in fields_used if f in readonly]
+        optags = [item[0] for item in plan.pair_ops + plan.particle_ops]
+        consts = [f"C_{t}" for t in optags] + [f"K{k}" for k in plan.hs]
+        outer = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in fields_used] + consts
+        inner = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields] + [f"R_{f}" for f in r_fields]
+        inner += consts
         name = f"loop_{plan.index}"
-        entry_points.append((name, fields_used, [item[0] for item in plan.pair_ops + plan.particle_ops], list(plan.hs)))
-        lines.append(f"@numba.njit(**_FLAGS)")
-        lines.append(f"def {name}({', '.join(args)}):")
+        entry_points.append((name, fields_used, optags, list(plan.hs)))
+        meta = parts_meta[name] = []
+        lines.append("@numba.njit(**_PARALLEL)")
+        lines.append(f"def _{name}({', '.join(inner)}):")
         lines.append("    n = x.shape[0]")
         if plan.pair_ops:
             # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
@@ -122,69 +168,108 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
             else:
                 body += [f"F_{f}[i, {a}, {b}] = 0.0" for a in range(dim) for b in range(dim)]
 
-        def call(item, part, extra=""):
+        def call(item, part, extra="", dx=None):
             tag, comp, arrays = item[0], item[1], item[2]
-            fn = alias(getattr(comp, part), f"{tag}_{part}")
-            arr = ", ".join(f"F_{f}" for f in arrays)
-            parts = [p for p in (extra, arr, f"C_{tag}") if p]
-            return f"{fn}({', '.join(parts)})"
+            func = getattr(comp, part)
+            fn = alias(func, f"{tag}_{part}")
+            op = ops.get(tag)
+            writes = set(op.writes) if op is not None else set(arrays)
+            names = [f"F_{f}" if f in writes else f"R_{f}" for f in arrays]
+            args = [p for p in (extra, ", ".join(names), f"C_{tag}") if p]
+            mod, qual = _ref(func)
+            who = label(op) if op is not None else f"operation {tag}"
+            meta.append({"tag": tag, "part": part, "function": f"{mod}:{qual}", "label": who, "dx": dx,
+                         "arrays": names})
+            return [f"# {who}: {part} {mod}:{qual}", f"{fn}({', '.join(args)})"]
 
         if plan.pair_ops:
             for item in plan.pair_ops:
                 if item[1].init is not None:
-                    body.append(call(item, "init", "i"))
+                    body += call(item, "init", "i")
             # dx as an array only for parts that did not opt in to the tuple (the array, passed to
             # a compiled call, costs a reference-counted object per call; see Compiled.dx_tuple)
             dx_array = any(not getattr(item[1], "dx_tuple", False) for item in plan.pair_ops)
             if dx_array:
                 body.append(f"dx = np.empty({dim})")
             body.append("for kk in range(nbr_start[i], nbr_start[i + 1]):")
-            inner = ["j = nbr_idx[kk]"]
+            inner_b = ["j = nbr_idx[kk]"]
             for d in range(dim):
-                inner.append(f"e{d} = x[i, {d}] - x[j, {d}]")
+                inner_b.append(f"e{d} = x[i, {d}] - x[j, {d}]")
                 if periodic[d]:
-                    inner.append(f"e{d} -= L{d} * np.rint(e{d} * IL{d})")
+                    inner_b.append(f"e{d} -= L{d} * np.rint(e{d} * IL{d})")
                 if dx_array:
-                    inner.append(f"dx[{d}] = e{d}")
-            inner.append("dxt = (" + ", ".join(f"e{d}" for d in range(dim)) + ",)")
-            inner.append("r = np.sqrt(" + " + ".join(f"e{d} * e{d}" for d in range(dim)) + ")")
+                    inner_b.append(f"dx[{d}] = e{d}")
+            inner_b.append("dxt = (" + ", ".join(f"e{d}" for d in range(dim)) + ",)")
+            inner_b.append("r = np.sqrt(" + " + ".join(f"e{d} * e{d}" for d in range(dim)) + ")")
             for k in plan.hs:
-                inner.append(f"q{k} = r * K{k}[0]")
-                inner.append(f"if q{k} < {float(kernel_cls.q_max)!r}:")
-                inner.append(f"    w{k} = K{k}[1] * {kf}(q{k})")
-                inner.append(f"    dwr{k} = K{k}[2] * {kdf}(q{k}) / r if r > 0.0 else 0.0")
+                inner_b.append(f"q{k} = r * K{k}[0]")
+                inner_b.append(f"if q{k} < {float(kernel_cls.q_max)!r}:")
+                inner_b.append(f"    w{k} = K{k}[1] * {kf}(q{k})")
+                inner_b.append(f"    dwr{k} = K{k}[2] * {kdf}(q{k}) / r if r > 0.0 else 0.0")
                 for item in plan.pair_ops:
                     if item[3] == k:
-                        dxn = "dxt" if getattr(item[1], "dx_tuple", False) else "dx"
-                        inner.append("    " + call(item, "pair", f"i, j, {dxn}, r, w{k}, dwr{k}"))
-            body += inner[:0]
-            body += ["    " + s for s in inner]
+                        tup = getattr(item[1], "dx_tuple", False)
+                        dxn = "dxt" if tup else "dx"
+                        inner_b += ["    " + s for s in call(item, "pair", f"i, j, {dxn}, r, w{k}, dwr{k}",
+                                                             dx="tuple" if tup else "array")]
+            body += ["    " + s for s in inner_b]
             for item in plan.pair_ops:
                 if item[1].post is not None:
-                    body.append(call(item, "post", "i"))
+                    body += call(item, "post", "i")
         for item in plan.particle_ops:
             comp = item[1]
             if comp.particle is not None:
-                body.append(call(item, "particle", "i"))
+                body += call(item, "particle", "i")
             else:  # a particle-only op given as init/post parts
                 for part in ("init", "post"):
                     if getattr(comp, part) is not None:
-                        body.append(call(item, part, "i"))
+                        body += call(item, part, "i")
         if not body:
             body = ["pass"]
         lines += ["        " + s for s in body]
         lines.append("")
+        lines.append("")
+        # the entry point: read-only views of the fields this loop only reads, then the compiled loop
+        call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
+        call_args += [f"_ro(F_{f})" for f in r_fields] + consts
+        lines.append(f"def {name}({', '.join(outer)}):")
+        lines.append(f"    return _{name}({', '.join(call_args)})")
+        lines.append("")
+        lines.append("")
+        lines.append(f"def {name}_args({', '.join(outer)}):")
+        lines.append(f"    return ({', '.join(call_args)},)")
+        lines.append("")
+        lines.append("")
+    lines.append(f"PARTS = {parts_meta!r}")
+    src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=[
+        "from sphframe.compile.runtime import readonly as _ro"])
+    modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
+    return src, fingerprint(src, modules), entry_points
+
+
+#: modules every generated module depends on (their source is part of its fingerprint)
+_GENERATOR_MODULES = {"sphframe.compile.flags", "sphframe.compile.runtime"}
+
+
+def module_source(generator: str, imports: dict, body: list[str], extra_imports=()) -> str:
+    """The one place generated modules are assembled: a header, the shared JIT flags
+    (:mod:`sphframe.compile.flags`, as ``_JIT`` and ``_PARALLEL``), each ``(module, name) -> alias``
+    of ``imports`` imported by name, and ``body`` (lines).  Every compiled function in ``body``
+    must be decorated ``@numba.njit(**_JIT)`` or ``@numba.njit(**_PARALLEL)``."""
     head = [
-        "# generated by sphframe.compile.codegen; do not edit",
+        f"# generated by {generator}; do not edit (sphframe cache clear removes it)",
+        "import math",
         "import numpy as np",
         "import numba",
-        "from sphframe.compile.flags import PARALLEL as _FLAGS",
+        "from sphframe.compile.flags import JIT as _JIT, PARALLEL as _PARALLEL",
+        *extra_imports,
     ]
     for (mod, qual), al in sorted(imports.items(), key=lambda kv: kv[1]):
         head.append(f"from {mod} import {qual} as {al}")
-    src = "\n".join(head + [""] + lines) + "\n"
-    modules = {mod for mod, _ in imports} | {__name__.rsplit(".", 1)[0] + ".flags"}
-    return src, fingerprint(src, modules), entry_points
+    for line in body:
+        if line.lstrip().startswith("@") and "njit" in line and "**_JIT" not in line and "**_PARALLEL" not in line:
+            raise ValueError(f"{generator}: generated functions must use the shared JIT flags, got {line.strip()!r}")
+    return "\n".join(head + ["", ""] + list(body)) + "\n"
 
 
 def fingerprint(src: str, modules) -> str:
@@ -194,24 +279,112 @@ def fingerprint(src: str, modules) -> str:
                           ).hexdigest()[:20]
 
 
+_root: str | None = None
+
+
+def _warn(msg: str) -> None:
+    warnings.warn(msg, CacheWarning, stacklevel=3)
+
+
+def loops_dir() -> str:
+    """The folder of generated modules: ``<cache_dir()>/loops``, or a temporary folder (with a
+    warning) when that cannot be created or written."""
+    global _root
+    if _root is None:
+        d = os.path.join(cache_dir(), "loops")
+        try:
+            os.makedirs(d, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=d, prefix=".probe"):
+                pass
+            _root = d
+        except OSError as exc:
+            _fallback(f"cannot write the cache folder {d} ({exc.strerror or exc})")
+    return _root
+
+
+def _fallback(reason: str) -> str:
+    global _root
+    _root = tempfile.mkdtemp(prefix="sphframe-cache-")
+    _warn(f"sphframe: {reason}; using the temporary cache {_root} for this process "
+          f"(set SPHFRAME_CACHE_DIR to a writable folder to keep compiled loops between runs)")
+    return _root
+
+
+def purge_numba_cache(modname: str, d: str | None = None) -> int:
+    """Remove numba's cache files (index and data) of the generated module ``modname``."""
+    d = d or loops_dir()
+    n = 0
+    for f in glob.glob(os.path.join(d, "__pycache__", glob.escape(modname) + ".*")):
+        try:
+            os.remove(f)
+            n += 1
+        except OSError:
+            pass
+    return n
+
+
+def _index_ok(path: str) -> bool:
+    """Whether numba's cache index ``path`` unpickles (numba reads it as two pickles)."""
+    try:
+        with open(path, "rb") as fh:
+            pickle.load(fh)
+            pickle.loads(fh.read())
+        return True
+    except Exception:
+        return False
+
+
+def _write(modname: str, src: str) -> str:
+    """Path of ``modname``'s file holding exactly ``src``: written once, rewritten (with a warning)
+    when the file on disk differs from the source it should hold."""
+    d = loops_dir()
+    path = os.path.join(d, modname + ".py")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            old = fh.read()
+    except FileNotFoundError:
+        old = None
+    except (OSError, UnicodeDecodeError):
+        old = ""
+    if old == src:
+        bad = [f for f in glob.glob(os.path.join(d, "__pycache__", glob.escape(modname) + ".*.nbi"))
+               if not _index_ok(f)]
+        if bad:
+            purge_numba_cache(modname, d)
+            _warn(f"sphframe: numba's cache of {modname} was unreadable; removed it (it is compiled again)")
+        return path
+    if old is not None:
+        _warn(f"sphframe: the cached {path} did not match its source (corrupted or foreign); regenerated it")
+        purge_numba_cache(modname, d)
+    tmp = f"{path}.{os.getpid()}.tmp"
+    try:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(src)
+        os.replace(tmp, path)  # atomic: concurrent builders never see half a file
+    except OSError as exc:
+        d = _fallback(f"cannot write {path} ({exc.strerror or exc})")
+        path = os.path.join(d, modname + ".py")
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(src)
+    return path
+
+
 def load(src: str, fp: str, prefix: str = "sphframe_loops"):
-    """Write (once) and import the generated module ``<prefix>_<fp>``."""
+    """Import the generated module ``<prefix>_<fp>`` holding ``src`` (written to the cache once;
+    verified against ``src`` on every load and regenerated when it differs)."""
     modname = f"{prefix}_{fp}"
     if modname in sys.modules:
         return sys.modules[modname]
-    d = os.path.join(cache_dir(), "loops")
-    path = os.path.join(d, modname + ".py")
     with _lock:
-        os.makedirs(d, exist_ok=True)
-        if not os.path.exists(path):
-            tmp = f"{path}.{os.getpid()}.tmp"
-            with open(tmp, "w") as fh:
-                fh.write(src)
-            os.replace(tmp, path)  # atomic: concurrent builders never see half a file
+        path = _write(modname, src)
         spec = importlib.util.spec_from_file_location(modname, path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[modname] = mod
-        spec.loader.exec_module(mod)
+        try:
+            spec.loader.exec_module(mod)
+        except BaseException:
+            del sys.modules[modname]
+            raise
     return mod
 
 
@@ -236,21 +409,22 @@ def elementwise(func, n_arrays: int, constants: bool):
     names = [f"a{k}" for k in range(n_arrays)]
     args = ", ".join(names + (["c"] if constants else []))
     call = ", ".join([f"{a}[k]" for a in names] + (["c"] if constants else []))
-    src = "\n".join([
-        "# generated by sphframe.compile.codegen.elementwise; do not edit",
-        "import numpy as np",
-        "from numba import njit",
-        f"from {mod} import {qual} as _f",
-        "",
-        "",
-        "@njit(cache=True)",
+    body = [
+        "@numba.njit(**_JIT)",
         f"def apply({args}):",
         "    out = np.empty(a0.shape[0])",
         "    for k in range(a0.shape[0]):",
         f"        out[k] = _f({call})",
         "    return out",
-        "",
-    ])
-    fn = load(src, fingerprint(src, {mod}), prefix="sphframe_elem").apply
+    ]
+    fn = generated("sphframe.compile.codegen.elementwise", {(mod, qual): "_f"}, body, "sphframe_elem").apply
     _elementwise[key] = fn
     return fn
+
+
+def generated(generator: str, imports: dict, body: list[str], prefix: str):
+    """Assemble (:func:`module_source`), write and import a generated module: the one entry point
+    for code generated outside the fused loops (elementwise maps, wall sums).  ``imports`` maps
+    ``(module, name)`` to the alias ``body`` uses."""
+    src = module_source(generator, imports, body)
+    return load(src, fingerprint(src, {m for m, _ in imports} | _GENERATOR_MODULES), prefix=prefix)

@@ -20,3 +20,7 @@ def cache_dir() -> str:
         base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
         d = os.path.join(base, "sphframe")
     return d
+
+
+class CacheWarning(UserWarning):
+    """A problem with the on-disk cache of generated modules that sphframe repaired or worked around."""

@@ -19,9 +19,11 @@ from pydantic import ValidationError
 
 from ..components.base import BuildContext
 from ..compile import codegen
+from ..compile.check import compile_loops
 from ..compile.schedule import ScheduleError, schedule
 from ..errors import ScenarioError, format_path
 from ..fields import ALWAYS, CORE_FIELDS
+from ..plugins import call_validate_hooks
 from ..registry import default_registry
 from ..simulation import CompiledLoop, Simulation
 from .load import describe_validation_error, load_scenario
@@ -306,7 +308,8 @@ def build_simulation(scenario, resolved=None, registry=None, source=None, compil
         plans.append(codegen.LoopPlan(li, pair_items, part_items, zero if li == 0 else [], loop_hs))
         meta.append((loop, cut))
     try:
-        src, fp, entries = codegen.generate(dim, tuple(periodic), type(kernel), plans, field_order)
+        src, fp, entries = codegen.generate(dim, tuple(periodic), type(kernel), plans, field_order,
+                                           ops={tags[id(op)]: op for op in ops})
     except TypeError as exc:
         raise ScenarioError(str(exc), path="terms", source=source) from None
     module = codegen.load(src, fp)
@@ -330,15 +333,13 @@ def build_simulation(scenario, resolved=None, registry=None, source=None, compil
                      loops=compiled_loops, evolved=evolved, bounds=bounds, periodic=tuple(periodic),
                      output_fields=out_fields, context=ctx, registry=reg, loop_source=src, groups=groups,
                      host_ops=host_ops)
+    compile_loops(sim)  # a plugin's mistake is a ScenarioError now, not a numba traceback at the first step
     sim.after_drift()  # wrap initial positions into periodic boxes
     if needs_energy:
         _initial_energy(sim, source)
     pm = reg.plugin_manager
     if pm is not None:
-        try:
-            pm.hook.sphframe_validate_simulation(simulation=sim)
-        except ScenarioError:
-            raise
+        call_validate_hooks(pm, sim)
     sim.stats.build_time = _time.perf_counter() - t_build
     return sim
 

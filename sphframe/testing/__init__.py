@@ -16,8 +16,21 @@ from .harness import evaluate_op, make_context, random_fields
 
 __all__ = [
     "check_metadata", "check_params_model", "check_kernel", "check_eos", "check_pair_momentum",
-    "check_declared_fields", "evaluate_op", "make_context", "random_fields", "default_kernel",
+    "check_declared_fields", "check_integrator", "check_diagnostic", "example_params", "evaluate_op",
+    "make_context", "random_fields", "default_kernel",
 ]
+
+
+def example_params(cls, dim: int = 2) -> list[dict] | None:
+    """The example parameters a component class ships (``example_params``: a dict, a list of dicts
+    -- variants, all checked -- or a function of the dimension returning either), or None.  A
+    component with required parameters must ship them so that contract suites can build it."""
+    ex = getattr(cls, "example_params", None)
+    if ex is None:
+        return None
+    if callable(ex):
+        ex = ex(dim)
+    return [dict(e) for e in ex] if isinstance(ex, (list, tuple)) else [dict(ex)]
 
 
 def default_kernel(h=0.1):
@@ -128,15 +141,24 @@ def check_eos(cls, params: dict | None = None, rho=(0.5, 2.0), U=(0.5, 2.0), bou
         assert np.allclose(fields["p"], [P(r, u, c) for r, u in zip(rs, us)]), f"{cls.name}: compiled p disagrees"
 
 
-def check_pair_momentum(cls, params: dict | None = None, dims=(1, 2, 3), n=60, rtol=1e-10) -> None:
-    """A pair term writing ``dvdt`` conserves linear momentum: sum_i m_i dv_i/dt = 0 on random clouds."""
+def pair_momentum_applies(cls, params: dict | None = None, dim: int = 2) -> bool:
+    """Whether :func:`check_pair_momentum` applies: the term writes ``dvdt`` through a pair part."""
+    op = cls(cls.Params.model_validate(params or {}), make_context(default_kernel(), dim, dp=0.1))
+    return "dvdt" in op.writes and any(part.compiled().pair is not None for part in op.parts())
+
+
+def check_pair_momentum(cls, params: dict | None = None, dims=(1, 2, 3), n=60, rtol=1e-10) -> bool:
+    """A pair term writing ``dvdt`` conserves linear momentum: sum_i m_i dv_i/dt = 0 on random clouds.
+
+    Returns True when checked, False (at once) for a term it does not apply to (no ``dvdt`` written
+    by a pair part), so that a test can assert which case it is in."""
     rng = np.random.default_rng(3)
     for dim in dims:
         k = default_kernel(h=0.25 if dim > 1 else 0.05)
         ctx = make_context(k, dim, dp=0.1)
         op = cls(cls.Params.model_validate(params or {}), ctx)
         if "dvdt" not in op.writes or not any(part.compiled().pair is not None for part in op.parts()):
-            return
+            return False
         fields = random_fields(op, n, dim, rng)
         evaluate_op(op, fields, ctx)
         a = fields["dvdt"]
@@ -145,6 +167,7 @@ def check_pair_momentum(cls, params: dict | None = None, dims=(1, 2, 3), n=60, r
         assert np.all(np.abs(tot) <= rtol * scale), \
             f"{cls.name}: total momentum change {tot} in {dim}D is not zero (scale {scale:.3g})"
         assert scale > 1e-200, f"{cls.name}: produced no acceleration at all on a random cloud in {dim}D"
+    return True
 
 
 def check_declared_fields(cls, params: dict | None = None, dim=2, n=80) -> None:
@@ -181,3 +204,101 @@ def check_declared_fields(cls, params: dict | None = None, dim=2, n=80) -> None:
         out = run(pert)
         changed = any(not np.allclose(np.nan_to_num(out[w]), np.nan_to_num(ref[w]), rtol=1e-12, atol=0) for w in writes)
         assert changed, f"{cls.name}: declares it reads '{r}' but its outputs do not depend on it"
+
+
+class _Oscillator:
+    """The smallest simulation an integrator can step: harmonic oscillators x'' = -omega^2 x."""
+
+    def __init__(self, omega=2.0):
+        self.omega = omega
+        x0 = np.array([[1.0], [0.3], [-0.7]])
+        v0 = np.array([[0.0], [0.5], [0.2]])
+        self.fields = {"x": x0.copy(), "v": v0.copy(), "dvdt": np.zeros_like(x0), "m": np.ones(3)}
+        self.x0, self.v0 = x0, v0
+        self.evolved = [("v", "dvdt")]
+        self.dim, self.n, self.time, self.step, self.dt = 1, 3, 0.0, 0, None
+        self.evaluations = 0
+        self.evaluate()
+
+    def evaluate(self):
+        self.fields["dvdt"][:] = -self.omega ** 2 * self.fields["x"]
+        self.evaluations += 1
+
+    def after_drift(self):
+        pass
+
+    def error(self, t):
+        w = self.omega
+        x = self.x0 * np.cos(w * t) + self.v0 / w * np.sin(w * t)
+        v = -self.x0 * w * np.sin(w * t) + self.v0 * np.cos(w * t)
+        return max(np.abs(self.fields["x"] - x).max(), np.abs(self.fields["v"] - v).max())
+
+
+def check_integrator(cls, params: dict | None = None, steps=(40, 80, 160), t_end=2.0, tol=0.3) -> float:
+    """The observed order of accuracy on a harmonic oscillator matches the declared ``order``.
+
+    Runs ``x'' = -omega^2 x`` (omega = 2, three oscillators) to ``t_end`` with each number of
+    ``steps``, fits ``log(error)`` against ``log(dt)`` and asserts ``|slope - cls.order| <= tol``
+    (0.3: the fit over a factor 4 in dt of an asymptotic error constant; sphframe's own schemes are
+    observed within 0.05 of their order).  Also checks ``evaluations_per_step``.  Returns the slope.
+    """
+    check_metadata(cls)
+    dts, errs = [], []
+    for n in steps:
+        integ = cls(cls.Params.model_validate(dict(params or {}, dt=t_end / n)))
+        sim = _Oscillator()
+        integ.start(sim)
+        e0 = sim.evaluations
+        dt = t_end / n
+        for k in range(n):
+            integ.step(sim, dt)
+            sim.time += dt
+            sim.step += 1
+        assert sim.evaluations - e0 == n * integ.evaluations_per_step, \
+            f"{cls.name}: {sim.evaluations - e0} evaluations in {n} steps, declared {integ.evaluations_per_step} per step"
+        dts.append(dt)
+        errs.append(sim.error(t_end))
+    assert all(np.isfinite(errs)) and errs[-1] < errs[0], f"{cls.name}: the error does not decrease with dt: {errs}"
+    slope = float(np.polyfit(np.log(dts), np.log(errs), 1)[0])
+    order = integ.order
+    assert abs(slope - order) <= tol, f"{cls.name} {params or ''}: observed order {slope:.2f}, declared order {order}"
+    return slope
+
+
+def diagnostic_dataset(nt=4, n=6, dim=2, seed=5):
+    """A small run-like dataset (time x particle x spatial) with x, v, m, rho, p, c, U, T."""
+    import xarray as xr
+
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 1.0, nt)
+    ds = xr.Dataset(coords={"time": t})
+    ds["x"] = (("time", "particle", "spatial"), rng.uniform(0, 1, (nt, n, dim)))
+    ds["v"] = (("time", "particle", "spatial"), rng.normal(0, 1, (nt, n, dim)))
+    ds["m"] = (("particle",), rng.uniform(0.5, 1.5, n))
+    for f in ("rho", "p", "c", "U", "T"):
+        ds[f] = (("time", "particle"), rng.uniform(0.5, 1.5, (nt, n)))
+    return ds
+
+
+def check_diagnostic(cls, ds=None, params: dict | None = None) -> None:
+    """A diagnostic keeps its contract on a small dataset (default :func:`diagnostic_dataset`):
+
+    * its metadata are complete and ``needs`` names data variables;
+    * ``available`` is True with every need present and False when one is missing;
+    * ``compute`` needs nothing beyond ``needs`` (it runs on a dataset holding only those), returns a
+      finite ``xarray.DataArray`` and, when it has a ``time`` dimension, one value per frame.
+    """
+    import xarray as xr
+
+    check_metadata(cls)
+    ds = diagnostic_dataset() if ds is None else ds
+    d = cls(cls.Params.model_validate(params or {}))
+    assert d.available(ds), f"{cls.name}: not available on a dataset with {sorted(map(str, ds.data_vars))}"
+    for need in cls.needs:
+        assert not d.available(ds.drop_vars(need)), f"{cls.name}: claims to be available without '{need}'"
+    only = ds[list(cls.needs)] if cls.needs else ds
+    da = d.compute(only)
+    assert isinstance(da, xr.DataArray), f"{cls.name}: compute returned {type(da).__name__}, not a DataArray"
+    assert np.all(np.isfinite(np.asarray(da.values, dtype=float))), f"{cls.name}: non-finite result"
+    if "time" in da.dims:
+        assert da.sizes["time"] == ds.sizes["time"], f"{cls.name}: {da.sizes['time']} values for {ds.sizes['time']} frames"

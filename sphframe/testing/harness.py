@@ -5,6 +5,7 @@ The operation is compiled through the same code generator as a real scene (one l
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from ..compile import codegen
@@ -53,7 +54,7 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True) -> dic
         plan = codegen.LoopPlan(0, [("o0", comp, op.arrays, 0)], [], zero, [0])
     else:
         plan = codegen.LoopPlan(0, [], [("o0", comp, op.arrays)], zero, [])
-    src, fp, entries = codegen.generate(dim, tuple(context.periodic), type(kernel), [plan], names)
+    src, fp, entries = codegen.generate(dim, tuple(context.periodic), type(kernel), [plan], names, ops={"o0": op})
     mod = codegen.load(src, fp)
     name, fnames, _, lhs = entries[0]
     x = np.ascontiguousarray(fields["x"], dtype=float)
@@ -71,7 +72,14 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True) -> dic
         start, idx = np.zeros(n + 1, np.int64), np.zeros(0, np.int64)
     consts = tuple(float(v) for v in comp.constants) if comp.constants else (0.0,)
     kargs = [kernel.constants(dim, h)] if comp.pair is not None else []
-    getattr(mod, name)(x, box, start, idx, *[fields[f] for f in fnames], consts, *kargs)
+    try:
+        getattr(mod, name)(x, box, start, idx, *[fields[f] for f in fnames], consts, *kargs)
+    except numba.core.errors.TypingError as exc:
+        if "readonly" not in str(exc):
+            raise
+        raise AssertionError(f"{codegen.label(op)} writes a field it declares only as a read "
+                             f"(reads {tuple(op.reads)}, writes {tuple(op.writes)}): {str(exc).splitlines()[:6]}"
+                             ) from None
     return fields
 
 
@@ -90,3 +98,4 @@ def random_fields(op, n, dim, rng, specs=None, box=1.0, positive=("m", "rho", "c
         else:
             out[f] = rng.normal(0.0, 1.0, shape)
     return out
+

@@ -59,6 +59,11 @@ def test_conservation_without_thermostat(tmp_path):
 
 
 def test_energy_error_converges_at_second_order():
+    """The leapfrog is second order, so is the energy error at t = 1.  Measured on this 16 x 16 drop
+    (dt = 0.04, 0.02, 0.01, 0.005: observed orders 2.25, 2.14, 2.08, approaching 2 from above;
+    /tmp/eorder.py in the arch-codegen notes), the (0.02, 0.01) pair gives 2.14: 2 +- 0.1 would fail
+    at order 1.9 or 2.1 (first order, 1.6, fails by far); the bounds leave 0.04 above the measurement
+    and 0.24 below it."""
     drifts = []
     for dt in (0.02, 0.01):
         sim = build_from_file(DROP, SMALL + [f"integrator.dt={dt}"])
@@ -66,7 +71,8 @@ def test_energy_error_converges_at_second_order():
         e0 = _energy(sim)
         sim.run(end_time=1.0)
         drifts.append(abs(_energy(sim) - e0))
-    assert drifts[1] < drifts[0] / 3, drifts
+    order = np.log2(drifts[0] / drifts[1])
+    assert 1.9 <= order <= 2.2, (order, drifts)
 
 
 def _energy(sim):

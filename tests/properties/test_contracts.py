@@ -2,8 +2,10 @@
 
 The tests are parametrized over ``default_registry().components``, so every component a plugin
 (sphframe's own built-ins included) registers is covered without editing this file.  A component
-whose parameters have required fields must have example parameters in ``EXAMPLES`` below: a new
-one without them fails ``test_example_params_exist`` with a message saying so.
+whose parameters have required fields needs example parameters: its class attribute
+``example_params`` (what a plugin ships, see docs/plugins.md) or, for sphframe's own, an entry in
+``EXAMPLES`` below.  One without either fails ``test_params_model`` (and every test that builds it)
+with a message saying so; nothing is skipped.
 """
 from __future__ import annotations
 
@@ -14,24 +16,18 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from sphframe.registry import default_registry
-from sphframe.testing import (check_declared_fields, check_eos, check_kernel, check_metadata,
-                              check_pair_momentum, check_params_model, default_kernel, evaluate_op,
-                              make_context)
+from sphframe import Term
+from sphframe.testing import (check_declared_fields, check_diagnostic, check_eos, check_integrator, check_kernel,
+                              check_metadata, check_pair_momentum, check_params_model, default_kernel, evaluate_op,
+                              example_params, make_context, pair_momentum_applies)
 
 REG = default_registry()
 COMPONENTS = REG.components
 
 
 def _all():
-    """sphframe's own components always; another distribution's only when this file can build it
-    (defaults or an example): a third-party plugin's contracts are its own tests' job."""
-    out = []
-    for kind in sorted(COMPONENTS):
-        for name, cls in sorted(COMPONENTS[kind].items()):
-            if cls.distribution == "sphframe" or name in EXAMPLES.get(kind, {}) or kind == "kernel" \
-                    or _defaults_invalid(cls) is None:
-                out.append((kind, name, cls))
-    return out
+    """Every registered component, of every distribution."""
+    return [(kind, name, cls) for kind in sorted(COMPONENTS) for name, cls in sorted(COMPONENTS[kind].items())]
 
 
 def _ids(items):
@@ -63,11 +59,9 @@ EXAMPLES: dict[str, dict] = {
         "artificial_stress": {"dp": 0.05},
         "particle_shifting": [{"dp": 0.05}, {"dp": 0.05, "correct": False}],
         "shifting_displacement": {"dp": 0.05},
-        # plugins installed from plugins/ in this repository
-        "delta_sph": {"c0": 10.0},
-        "linear_drag": {"gamma": 0.5},  # plugins/template
     },
     "equation_of_state": {"tait": {"c0": 10.0}},
+    "integrator": {"runge_kutta": [{"method": m} for m in ("euler", "midpoint", "heun", "ssprk3", "rk4")]},
     "boundary": {"free": {"axes": [0]}, "periodic": {"axes": [0]}, "no_slip_wall": {"axes": [1]}},
     "initial_condition": {"from_netcdf": {"path": "state.nc"},
                           "lattice": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "spacing": 0.1, "density": 1.0},
@@ -95,30 +89,70 @@ def _defaults_invalid(cls) -> str | None:
 
 
 ALL = _all()
+NOT_KERNELS = [c for c in ALL if c[0] != "kernel"]  # kernels: exactly one of h / support, given by the scenario
 TERMS = [c for c in ALL if c[0] == "term"]
 KERNELS = [c for c in ALL if c[0] == "kernel"]
 EOS = [c for c in ALL if c[0] == "equation_of_state"]
+INTEGRATORS = [c for c in ALL if c[0] == "integrator"]
+DIAGNOSTICS = [c for c in ALL if c[0] == "diagnostic"]
 
 
 def examples(kind, name, cls, dim=2) -> list[dict]:
+    """The component's example parameters (its ``example_params``, else ``EXAMPLES``), else its
+    defaults; a component with no valid defaults and no example fails the test that asks."""
+    ex = example_params(cls, dim)
+    if ex is not None:
+        return ex
     ex = EXAMPLES.get(kind, {}).get(name)
     if ex is None:
-        if kind != "kernel" and (why := _defaults_invalid(cls)):
-            pytest.fail(f"{kind} '{name}' ({cls.__module__}.{cls.__qualname__}) {why} but no example in "
-                        f"tests/properties/test_contracts.py EXAMPLES; add one (EXAMPLES['{kind}']['{name}'] = "
-                        "{...}) so that its contracts can be checked")
+        if why := _defaults_invalid(cls):
+            pytest.fail(f"{kind} '{name}' ({cls.__module__}.{cls.__qualname__}, distribution '{cls.distribution}') "
+                        f"{why} but ships no example: give the class `example_params = {{...}}` (or, for sphframe's "
+                        f"own, add EXAMPLES['{kind}']['{name}'] in tests/properties/test_contracts.py) so that its "
+                        f"contracts can be checked")
         return [{}]
     if callable(ex):
         ex = ex(dim)
     return list(ex) if isinstance(ex, list) else [ex]
 
 
+def _pair_momentum_cases():
+    """(kind, name, cls, dim, params) for every term example that writes dvdt through a pair part."""
+    out = []
+    for kind, name, cls in TERMS:
+        for dim in (1, 2, 3):
+            try:
+                exs = examples(kind, name, cls, dim)
+            except pytest.fail.Exception:
+                exs = [None]  # reported by test_params_model; collected so that it fails here too
+            for k, ex in enumerate(exs):
+                if ex is None or pair_momentum_applies(cls, ex, dim):
+                    out.append(pytest.param(kind, name, cls, dim, ex, id=f"{kind}:{name}-{dim}d-{k}"))
+    return out
+
+
 # -- every component -------------------------------------------------------------------------------
-@pytest.mark.parametrize("kind, name, cls", ALL, ids=_ids(ALL))
-def test_metadata(kind, name, cls):
-    check_metadata(cls)
-    assert cls.name == name
-    assert cls.kind == kind
+def test_check_metadata_refuses_what_the_registry_refuses():
+    """The registry admits only classes that pass ``check_metadata`` (so running it on registered
+    classes would prove nothing); here it must fail on a class missing each piece of metadata."""
+    class NoDoc(Term):
+        name = "no_doc"
+        reference = "x"
+
+    class NoReference(Term):
+        """dv/dt += 0."""
+
+        name = "no_reference"
+
+    class BadName(Term):
+        """dv/dt += 0."""
+
+        name = "Bad-Name"
+        reference = "x"
+
+    for bad, why in ((NoDoc, "docstring"), (NoReference, "reference"), (BadName, "snake_case")):
+        with pytest.raises(AssertionError, match=why):
+            check_metadata(bad)
 
 
 @pytest.mark.parametrize("kind, name, cls", ALL, ids=_ids(ALL))
@@ -130,21 +164,16 @@ def test_docstring_formula_intact(kind, name, cls):
                      "write LaTeX backslashes as \\\\ or make the docstring raw (r\"\"\"...\"\"\")")
 
 
-@pytest.mark.parametrize("kind, name, cls", ALL, ids=_ids(ALL))
-def test_example_params_exist(kind, name, cls):
-    if kind == "kernel":  # kernels: exactly one of h / support, always given by the scenario
-        return
-    for ex in examples(kind, name, cls):
-        cls.Params.model_validate(ex)
-
-
-@pytest.mark.parametrize("kind, name, cls", ALL, ids=_ids(ALL))
+@pytest.mark.parametrize("kind, name, cls", NOT_KERNELS, ids=_ids(NOT_KERNELS))
 def test_params_model(kind, name, cls):
-    if kind == "kernel":  # exactly one of h / support is required
-        check_params_model(cls, {"h": 0.1})
-        return
+    """The examples (or defaults) validate, unknown keys are refused, every field is described."""
     for ex in examples(kind, name, cls):
         check_params_model(cls, ex)
+
+
+@pytest.mark.parametrize("kind, name, cls", KERNELS, ids=_ids(KERNELS))
+def test_kernel_params_model(kind, name, cls):
+    check_params_model(cls, {"h": 0.1})
 
 
 def test_registry_is_clean():
@@ -168,11 +197,31 @@ def test_eos_contract(kind, name, cls):
 
 
 # -- terms ---------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("dim", [1, 2, 3])
-@pytest.mark.parametrize("kind, name, cls", TERMS, ids=_ids(TERMS))
-def test_term_pair_momentum(kind, name, cls, dim):
-    for ex in examples(kind, name, cls, dim):
-        check_pair_momentum(cls, ex, dims=(dim,))
+@pytest.mark.parametrize("kind, name, cls, dim, params", _pair_momentum_cases())
+def test_term_pair_momentum(kind, name, cls, dim, params):
+    """Collected only for the examples that write dvdt through a pair part: each one is checked."""
+    if params is None:
+        examples(kind, name, cls, dim)  # fails, naming the missing example
+    assert check_pair_momentum(cls, params, dims=(dim,)), f"{name}: the momentum check did not apply"
+
+
+def test_pair_momentum_cases_cover_the_pair_forces():
+    ids = {p.id.split("-")[0] for p in _pair_momentum_cases()}
+    assert {"term:pressure_gradient", "term:morris_viscosity", "term:monaghan_artificial_viscosity"} <= ids
+    assert "term:summation_density" not in ids and "term:continuity_density" not in ids
+
+
+# -- integrators and diagnostics -----------------------------------------------------------------------
+@pytest.mark.parametrize("kind, name, cls", INTEGRATORS, ids=_ids(INTEGRATORS))
+def test_integrator_contract(kind, name, cls):
+    for ex in examples(kind, name, cls):
+        check_integrator(cls, ex)
+
+
+@pytest.mark.parametrize("kind, name, cls", DIAGNOSTICS, ids=_ids(DIAGNOSTICS))
+def test_diagnostic_contract(kind, name, cls):
+    for ex in examples(kind, name, cls):
+        check_diagnostic(cls, params=ex)
 
 
 @pytest.mark.parametrize("kind, name, cls", TERMS, ids=_ids(TERMS))

@@ -156,13 +156,6 @@ def test_evaluations_per_step(name, params):
     np.testing.assert_array_equal(sim.fields["dvdt"], -sim.omega**2 * sim.fields["x"])
 
 
-def test_declared_orders():
-    assert make("leapfrog").order == 2
-    assert make("predictor_corrector").order == 2
-    assert {m: make("runge_kutta", method=m).order for m in ("euler", "midpoint", "heun", "ssprk3", "rk4")} == \
-        {"euler": 1, "midpoint": 2, "heun": 2, "ssprk3": 3, "rk4": 4}
-
-
 def test_fixed_dt_param():
     cls = REG.get("integrator", "leapfrog")
     assert cls(cls.Params.model_validate({"dt": 0.01})).params.dt.fixed == 0.01

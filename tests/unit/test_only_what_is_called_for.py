@@ -7,6 +7,7 @@ import textwrap
 
 import pytest
 
+from sphframe.errors import ScenarioError
 from sphframe.scenario.build import build_from_file
 
 
@@ -30,8 +31,13 @@ def test_removing_a_term_removes_its_code_and_fields(tg_small):
 
 def test_heating_option_allocates_energy_only_when_asked(tg_small):
     base = ["terms=[{name: continuity_density}, {name: pressure_gradient}, {name: monaghan_artificial_viscosity}]"]
-    sim = build_from_file(tg_small, base)
-    assert "dUdt" not in sim.allocated_fields and "U" not in sim.allocated_fields
+    plan = build_from_file(tg_small, base, compile=False)
+    assert "dUdt" not in plan.fields and "U" not in plan.fields
+    heated = ["terms=[{name: continuity_density}, {name: pressure_gradient}, "
+              "{name: monaghan_artificial_viscosity, heating: true}]"]
+    # asked for, the heating evolves U, which the Taylor-Green initial condition does not give
+    with pytest.raises(ScenarioError, match="'U'.*evolved in time"):
+        build_from_file(tg_small, heated, compile=False)
 
 
 PROBE = textwrap.dedent(

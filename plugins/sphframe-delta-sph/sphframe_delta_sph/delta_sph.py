@@ -55,6 +55,8 @@ class DeltaSPH(Term):
         "context using the SPH, Comput. Phys. Commun. 180, 861-872 (2009)"
     )
     Params = DeltaSPHParams
+    #: parameters sphframe's contract suite builds it with (c0 is required)
+    example_params: ClassVar[dict] = {"c0": 10.0}
     reads: ClassVar[tuple] = ("m", "rho")
     writes: ClassVar[tuple] = ("drhodt",)
 

@@ -42,7 +42,9 @@ def test_declared_fields(sphframe_contracts, dim):
 
 
 def test_pair_momentum_check_does_not_apply(sphframe_contracts):
-    sphframe_contracts.check_pair_momentum(DeltaSPH, PARAMS)  # writes no dvdt: returns at once
+    # delta-SPH changes the density only: the momentum check must say it does not apply
+    assert sphframe_contracts.check_pair_momentum(DeltaSPH, PARAMS) is False
+    assert "dvdt" not in DeltaSPH.writes
 
 
 def test_registered_through_the_entry_point():

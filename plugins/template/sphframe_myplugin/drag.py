@@ -38,6 +38,8 @@ class LinearDrag(Term):
     category: ClassVar[str] = "body_force"
     reference: ClassVar[str] = "G. G. Stokes, Trans. Camb. Phil. Soc. 9, 8 (1851)"
     Params = LinearDragParams
+    #: parameters sphframe's contract suite builds it with (it has a required one)
+    example_params: ClassVar[dict] = {"gamma": 0.5}
     reads: ClassVar[tuple] = ("v",)
     writes: ClassVar[tuple] = ("dvdt",)
 

@@ -5,10 +5,11 @@ import math
 
 from numba import njit
 
+from ...compile.flags import JIT
 from ...components.kernel import Kernel
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _f(q):
     if q < 1.0:
         return 1.0 - 1.5 * q * q + 0.75 * q * q * q
@@ -18,7 +19,7 @@ def _f(q):
     return 0.0
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _df(q):
     if q < 1.0:
         return -3.0 * q + 2.25 * q * q

@@ -5,20 +5,21 @@ import math
 
 from numba import njit
 
+from ...compile.flags import JIT
 from ...components.kernel import Kernel
 
 _Q_MAX = 3.0
 _E9 = math.exp(-_Q_MAX * _Q_MAX)  # exp(-9), the value subtracted so that f(3) = 0
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _f(q):
     if q >= 3.0:
         return 0.0
     return math.exp(-q * q) - _E9
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _df(q):
     if q >= 3.0:
         return 0.0

@@ -5,10 +5,11 @@ import math
 
 from numba import njit
 
+from ...compile.flags import JIT
 from ...components.kernel import Kernel
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _f(q):
     if q >= 1.0:
         return 0.0
@@ -16,7 +17,7 @@ def _f(q):
     return (1.0 + 3.0 * q) * t * t * t
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _df(q):
     if q >= 1.0:
         return 0.0

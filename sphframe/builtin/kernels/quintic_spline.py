@@ -5,10 +5,11 @@ import math
 
 from numba import njit
 
+from ...compile.flags import JIT
 from ...components.kernel import Kernel
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _f(q):
     if q >= 3.0:
         return 0.0
@@ -26,7 +27,7 @@ def _f(q):
     return out
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _df(q):
     if q >= 3.0:
         return 0.0

@@ -5,10 +5,11 @@ import math
 
 from numba import njit
 
+from ...compile.flags import JIT
 from ...components.kernel import Kernel
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _f(q):
     if q >= 2.0:
         return 0.0
@@ -17,7 +18,7 @@ def _f(q):
     return t2 * t2 * t2 * ((35.0 / 12.0) * q * q + 3.0 * q + 1.0)
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _df(q):
     if q >= 2.0:
         return 0.0

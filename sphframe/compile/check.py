@@ -1,0 +1,155 @@
+"""Build-time checks of the compiled parts: a plugin's mistake is named before the first step.
+
+:func:`compile_loops` (called when a simulation is built, and by ``sphframe validate --compile``)
+
+1. checks every compiled function of every operation (:func:`check_parts`): a numba dispatcher,
+   taking the number of arguments the fused loop passes -- before numba sees it;
+2. compiles each fused loop for the argument types of the built simulation (read-only arrays for
+   the fields a loop only reads, see :func:`sphframe.compile.codegen.generate`);
+3. when a loop fails to compile, compiles each part it calls on its own with the types the loop
+   gives it, and raises one :class:`~sphframe.errors.ScenarioError` naming the component, its
+   distribution, ``module:function``, the expected signature and numba's first message.
+"""
+from __future__ import annotations
+
+import importlib
+import inspect
+import sys
+import warnings
+
+import numba
+import numpy as np
+
+from ..errors import ScenarioError
+from . import codegen
+
+#: the arguments the fused loop passes to each part (then the operation's arrays, then ``c``)
+LEADING = {"pair": ("i", "j", "dx", "r", "w", "dwr"), "init": ("i",), "post": ("i",), "particle": ("i",)}
+
+
+def expected_signature(part: str, arrays) -> str:
+    """``pair(i, j, dx, r, w, dwr, rho, p, dvdt, c)``: how the fused loop calls a part."""
+    return f"{part}({', '.join(LEADING[part] + tuple(arrays) + ('c',))})"
+
+
+def _path(sim, op) -> str | None:
+    """The YAML path of the component ``op`` belongs to."""
+    if op is sim.eos or (sim.eos is not None and type(op) in {type(p) for p in sim.eos.parts()}):
+        return "equation_of_state"
+    for k, t in enumerate(sim.terms):
+        if t is op or type(op) in {type(p) for p in t.parts()}:
+            return f"terms[{k}]"
+    return None
+
+
+def _fail(sim, op, part, func, message):
+    ref = _name(func)
+    raise ScenarioError(f"{codegen.label(op)}: its {part} function {ref} {message}; the fused loop calls it as "
+                        f"{expected_signature(part, op.arrays)} (arrays: the declared reads, then the writes)",
+                        path=_path(sim, op), source=getattr(sim, "source", None))
+
+
+def _name(func) -> str:
+    py = getattr(func, "py_func", func)
+    return f"{getattr(py, '__module__', '?')}:{getattr(py, '__qualname__', repr(py))}"
+
+
+def check_parts(sim) -> None:
+    """Every compiled function of every operation is a numba dispatcher with the right arity."""
+    for op in sim.ops:
+        for part, func in op.compiled().functions().items():
+            py = getattr(func, "py_func", None)
+            if py is None or not hasattr(func, "compile"):
+                _fail(sim, op, part, func, "is not a numba.njit function (decorate it with "
+                      "@numba.njit(**sphframe.compile.flags.JIT) at the top level of its module)")
+            want = len(LEADING[part]) + len(op.arrays) + 1
+            try:
+                params = list(inspect.signature(py).parameters.values())
+            except (TypeError, ValueError):
+                continue
+            if any(p.kind in (p.VAR_POSITIONAL,) for p in params):
+                continue
+            positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+            required = [p for p in positional if p.default is p.empty]
+            if not (len(required) <= want <= len(positional)):
+                got = ", ".join(p.name for p in positional)
+                _fail(sim, op, part, func, f"takes {len(positional)} arguments ({got}) but is called with {want}")
+
+
+def _loop_args(sim, lp):
+    f = sim.fields
+    start, idx = np.zeros(sim.n + 1, np.int64), np.zeros(0, np.int64)
+    return (f["x"], sim._box, start, idx, *[f[k] for k in lp.field_names], *lp.const_args)
+
+
+def _first_line(exc) -> str:
+    text = str(exc).strip()
+    lines = [s.strip() for s in text.splitlines() if s.strip()]
+    keep = [s for s in lines if not s.startswith(("Failed in", "During:", "File ", "^", "- Resolution failure"))]
+    msg = " ".join((keep or lines or [type(exc).__name__])[:3])
+    return msg[:600]
+
+
+def _part_types(meta, types, dim):
+    dx = numba.types.UniTuple(numba.float64, dim) if meta["dx"] == "tuple" else numba.float64[::1]
+    lead = {"pair": (numba.int64, numba.int64, dx, numba.float64, numba.float64, numba.float64)}.get(
+        meta["part"], (numba.int64,))
+    return lead + tuple(types[a] for a in meta["arrays"]) + (types[f"C_{meta['tag']}"],)
+
+
+def _op_of(sim, ref):
+    for op in sim.ops:
+        for part, func in op.compiled().functions().items():
+            if _name(func) == ref:
+                return op
+    return None
+
+
+def _attribute(sim, module, name, args, exc):
+    """Find the part that makes loop ``name`` fail to compile; raise a ScenarioError naming it."""
+    jit = getattr(module, "_" + name)
+    types = dict(zip(inspect.signature(jit.py_func).parameters, (numba.typeof(a) for a in args)))
+    for meta in module.PARTS[name]:
+        mod, qual = meta["function"].split(":")
+        func = getattr(importlib.import_module(mod), qual)
+        try:
+            func.compile(_part_types(meta, types, sim.dim))
+        except Exception as part_exc:  # noqa: BLE001 - any failure of a plugin's code is reported
+            op = _op_of(sim, meta["function"])
+            msg = _first_line(part_exc)
+            hint = ""
+            if "readonly" in msg:
+                hint = (" -- it writes a field it declares only as a read; declare the field in 'writes' (or stop "
+                        "writing it)")
+            if op is None:
+                raise ScenarioError(f"{meta['label']}: {meta['function']} does not compile: {msg}{hint}") from None
+            _fail(sim, op, meta["part"], func, f"does not compile{hint}: {msg}")
+    raise ScenarioError(f"the fused loop {name} does not compile (its parts compile on their own): "
+                        f"{_first_line(exc)}; the generated source is sim.loop_source") from None
+
+
+def compile_loops(sim) -> None:
+    """Check the parts, then compile every fused loop of ``sim`` for its argument types."""
+    check_parts(sim)
+    for lp in sim.loops:
+        fn = lp.function
+        module = sys.modules.get(getattr(fn, "__module__", ""))
+        if module is None or not hasattr(module, fn.__name__ + "_args"):
+            continue  # not a generated entry point (a test's stand-in)
+        args = getattr(module, fn.__name__ + "_args")(*_loop_args(sim, lp))
+        jit = getattr(module, "_" + fn.__name__)
+        sig = tuple(numba.typeof(a) for a in args)
+        try:
+            jit.compile(sig)
+        except numba.core.errors.NumbaError as exc:
+            _attribute(sim, module, fn.__name__, args, exc)
+        except Exception as exc:  # noqa: BLE001 - an unreadable numba cache: drop it and compile again
+            removed = codegen.purge_numba_cache(module.__name__)
+            warnings.warn(f"sphframe: loading the compiled {module.__name__} failed ({type(exc).__name__}: "
+                          f"{str(exc)[:200]}); removed its numba cache ({removed} files) and compiled it again",
+                          codegen.CacheWarning, stacklevel=2)
+            jit._cache.flush() if hasattr(jit, "_cache") else None
+            try:
+                jit.compile(sig)
+            except numba.core.errors.NumbaError as exc2:
+                _attribute(sim, module, fn.__name__, args, exc2)
