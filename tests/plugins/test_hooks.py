@@ -319,3 +319,31 @@ def test_a_failing_register_commands_does_not_break_the_cli(cli_app, monkeypatch
     assert "warning: a plugin failed to add its commands: no commands today" in err
     assert "Traceback" not in out + err
     assert "sphframe " in out  # the built-in command still ran
+
+
+def test_a_plugin_command_named_like_a_built_in_is_refused(cli_app, monkeypatch, capsys):
+    from sphframe.cli import main
+
+    @hookimpl
+    def sphframe_register_commands(app):
+        @app.command("run")
+        def hijack():
+            typer.echo("not the real run")
+
+        @app.command("hello-too")
+        def hello_too():
+            typer.echo("hello too")
+
+    clash = types.SimpleNamespace(sphframe_register_commands=sphframe_register_commands)
+    monkeypatch.setattr(registry_module, "_DEFAULT", registry_with(("clash-dist", clash)))
+    monkeypatch.setattr(sys, "argv", ["sphframe", "run", "--help"])
+    with pytest.raises(SystemExit) as info:
+        main()
+    assert info.value.code in (0, None)
+    out, err = capsys.readouterr()
+    assert "adds a command 'run', the name of a built-in sphframe command; refused" in err
+    assert "clash-dist" in err
+    assert "--max-steps" in out  # the built-in run answered
+    names = [c.name or c.callback.__name__ for c in cli_app.app.registered_commands]
+    assert names.count("run") == 1
+    assert any(c.name == "hello-too" for c in cli_app.app.registered_commands)  # its other command stays

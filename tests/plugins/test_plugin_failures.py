@@ -481,3 +481,156 @@ def test_cli_main_prints_plugin_problems_as_lines(fake_entry_points, monkeypatch
     assert "problem: plugin 'broken' from distribution 'broken-dist'" in out
     assert "good-dist 1.2.3" in out and "    term:extra_term" in out
     assert f"sphframe {sphframe.__version__}" in out
+
+
+# -- (h) a plugin's mistakes in its compiled code are named when the simulation is built ---------------------
+from numba import njit  # noqa: E402
+
+from sphframe import Compiled, FieldSpec  # noqa: E402
+from sphframe.compile.flags import JIT  # noqa: E402
+
+
+@njit(**JIT)
+def _pair_missing_dwr(i, j, dx, r, w, m, dvdt, c):  # the fused loop passes dwr too
+    dvdt[i, 0] += 0.0 * w
+
+
+@njit(**JIT)
+def _pair_writes_its_read(i, j, dx, r, w, dwr, m, dvdt, c):
+    m[i] = 2.0  # 'm' is declared as a read
+
+
+def _plain_python_helper(w):
+    return 2.0 * w
+
+
+@njit(**JIT)
+def _pair_calls_plain_python(i, j, dx, r, w, dwr, m, dvdt, c):
+    dvdt[i, 0] += _plain_python_helper(w)
+
+
+def _pair_term(term_name, fn):
+    class T(Term):
+        """A broken test term: dv/dt += 0."""
+
+        name = term_name
+        category = "other"
+        reference = "sphframe test suite"
+        reads = ("m",)
+        writes = ("dvdt",)
+
+        def compiled(self):
+            return Compiled(pair=fn)
+
+    return T
+
+
+BROKEN_TERMS = {
+    "missing_dwr": (_pair_missing_dwr, "takes 8 arguments"),
+    "writes_its_read": (_pair_writes_its_read, "writes a field it declares only as a read"),
+    "calls_plain_python": (_pair_calls_plain_python, "_plain_python_helper"),
+}
+
+
+def _with_broken_term(tmp_path, term_name):
+    fn, _ = BROKEN_TERMS[term_name]
+    cls = _pair_term(term_name, fn)
+    reg = build_registry(get_plugin_manager(autoload=False, extra_plugins=[
+        ("broken-pair-dist", plugin(sphframe_register_terms=lambda: [cls]))]))
+    path = write_scenario(tmp_path, lambda d: d["terms"].append({"name": term_name}))
+    return reg, path
+
+
+@pytest.mark.parametrize("term_name", sorted(BROKEN_TERMS))
+def test_a_broken_pair_function_is_one_scenario_error_at_build_time(tmp_path, term_name):
+    from sphframe.scenario.build import build_from_file
+
+    reg, path = _with_broken_term(tmp_path, term_name)
+    fn, says = BROKEN_TERMS[term_name]
+    with pytest.raises(ScenarioError) as info:
+        build_from_file(path, registry=reg)
+    msg = str(info.value)
+    assert f"term '{term_name}' (distribution 'broken-pair-dist')" in msg
+    assert f"{__name__}:{fn.py_func.__name__}" in msg  # module:function
+    assert "pair(i, j, dx, r, w, dwr, m, dvdt, c)" in msg  # the expected signature
+    assert says in msg
+    assert info.value.path == "terms[2]"
+    assert "Traceback" not in msg and len(msg) < 1500
+
+
+def test_a_broken_pair_function_leaves_no_output_file(tmp_path, monkeypatch):
+    from sphframe.cli.app import app
+
+    reg, path = _with_broken_term(tmp_path, "writes_its_read")
+    monkeypatch.setattr(registry_module, "_DEFAULT", reg)
+    out = tmp_path / "o.nc"
+    res = CliRunner().invoke(app, ["run", str(path), "-o", str(out), "-q"], catch_exceptions=False)
+    assert res.exit_code == 2, res.output
+    assert "writes a field it declares only as a read" in res.output and "Traceback" not in res.output
+    assert not out.exists()
+    res = CliRunner().invoke(app, ["validate", str(path), "--compile"], catch_exceptions=False)
+    assert res.exit_code == 2 and "writes_its_read" in res.output, res.output
+    res = CliRunner().invoke(app, ["validate", str(path)], catch_exceptions=False)
+    assert res.exit_code == 0, res.output  # without --compile, nothing is compiled
+
+
+def test_a_field_name_that_is_not_an_identifier_is_refused_by_the_registry():
+    class Smooth(Term):
+        """rho_s = rho (test)."""
+
+        name = "smoothed_density"
+        category = "density"
+        reference = "sphframe test suite"
+        reads = ("rho",)
+        writes = ("rho-smooth",)
+        new_fields = (FieldSpec("rho-smooth", "scalar", (-3, 1, 0, 0), "smoothed density"),)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PluginWarning)
+        reg = build_registry(get_plugin_manager(autoload=False, extra_plugins=[
+            ("smooth-dist", plugin(sphframe_register_terms=lambda: [Smooth]))]))
+    text = problems_text(reg)
+    assert "smooth-dist" in text and "Smooth" in text and "'rho-smooth'" in text and "not a Python identifier" in text
+    assert "smoothed_density" not in reg.components["term"]
+
+
+def test_a_parameter_without_description_is_warned_about():
+    class P(Params):
+        alpha: float = 1.0
+
+    class Undescribed(Term):
+        """dv/dt += 0 (test)."""
+
+        name = "undescribed"
+        reference = "sphframe test suite"
+        Params = P
+
+    with pytest.warns(PluginWarning, match="parameter 'alpha' has no description"):
+        reg = build_registry(get_plugin_manager(autoload=False, extra_plugins=[
+            ("undescribed-dist", plugin(sphframe_register_terms=lambda: [Undescribed]))]))
+    assert "undescribed-dist" in problems_text(reg)
+    assert reg.get("term", "undescribed") is Undescribed  # a warning: still usable
+
+
+@pytest.mark.parametrize("exc", [SystemExit(1), SystemExit("bye"), GeneratorExit()], ids=repr)
+def test_a_plugin_raising_a_base_exception_on_import_is_isolated(fake_entry_points, exc):
+    eps, _ = fake_entry_points
+    eps.extend([FakeEntryPoint("exits", exc, "exit-dist"), FakeEntryPoint("good", good_plugin(), "good-dist")])
+    with pytest.warns(PluginWarning, match="plugin 'exits' from distribution 'exit-dist': failed to import"):
+        reg = build_registry(get_plugin_manager())
+    assert type(exc).__name__ in problems_text(reg)
+    assert reg.get("term", "extra_term").distribution == "good-dist"
+
+
+def test_an_exception_in_a_validate_hook_names_its_plugin(tmp_path):
+    @hookimpl
+    def sphframe_validate_simulation(simulation):
+        raise KeyError("no such thing")
+
+    reg = build_registry(get_plugin_manager(autoload=False, extra_plugins=[
+        ("buggy-validator", plugin(sphframe_validate_simulation=sphframe_validate_simulation))]))
+    with pytest.raises(ScenarioError) as info:
+        build_simulation(*load_scenario(write_scenario(tmp_path)), registry=reg)
+    msg = str(info.value)
+    assert "plugin 'buggy-validator' from distribution 'buggy-validator'" in msg
+    assert "KeyError" in msg and "no such thing" in msg

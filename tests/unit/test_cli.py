@@ -8,7 +8,11 @@ from __future__ import annotations
 
 import json
 import pathlib
+import re
+import subprocess
+import sys
 
+import numpy as np
 import pytest
 import xarray as xr
 import yaml
@@ -278,3 +282,87 @@ def test_negative_max_steps(tmp_path):
     res = invoke("run", TG, "-o", out, "-q", "--max-steps", -1)
     assert_user_error(res, "--max-steps")
     assert not out.exists()
+
+
+# -- start-up, python -m sphframe, validate --compile, cache, ds.sph -------------------------------------------
+def sphframe_cmd(*args, **kw):
+    """``python -m sphframe``: the code this interpreter imports (the tree under test), not whatever
+    ``sphframe`` script is first on PATH."""
+    return subprocess.run([sys.executable, "-m", "sphframe", *map(str, args)], capture_output=True, text=True,
+                          timeout=300, **kw)
+
+
+def test_python_m_sphframe_runs_this_tree():
+    r = sphframe_cmd("--version")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"sphframe {sphframe.__version__}"
+    r = subprocess.run([sys.executable, "-c", "import sphframe.__main__ as m, sphframe; print(m.__file__)"],
+                       capture_output=True, text=True, timeout=120)
+    assert pathlib.Path(r.stdout.strip()).parent == pathlib.Path(sphframe.__file__).parent
+
+
+def test_import_sphframe_imports_no_heavy_library():
+    code = ("import sys, sphframe; from sphframe import *; "
+            "print(','.join(m for m in ('xarray', 'dask', 'matplotlib') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "", f"import sphframe imported {r.stdout.strip()}"
+
+
+def test_help_and_version_do_not_build_the_registry(monkeypatch, capsys):
+    """``sphframe --help`` lists the commands (plugins' included) from the plugin manager only."""
+    import warnings
+
+    import sphframe.registry as registry_module
+    from sphframe.cli import main
+
+    def refuse(*a, **kw):
+        raise AssertionError("the registry was built")
+
+    monkeypatch.setattr(registry_module, "_DEFAULT", None)
+    monkeypatch.setattr(registry_module, "build_registry", refuse)
+    monkeypatch.setattr(warnings, "showwarning", warnings.showwarning)
+    for argv, expect in ((["--help"], "validate"), (["--version"], f"sphframe {sphframe.__version__}")):
+        monkeypatch.setattr(sys, "argv", ["sphframe", *argv])
+        with pytest.raises(SystemExit) as info:
+            main()
+        assert info.value.code in (0, None)
+        out, err = capsys.readouterr()
+        assert expect in out and "Traceback" not in out + err
+    assert "--version" in invoke("--help").output and "cache" in invoke("--help").output
+
+
+def test_validate_compile_builds_and_compiles():
+    res = invoke("validate", TG, *SMALL, "--compile")
+    assert res.exit_code == 0, res.output
+    assert "400 particles" in res.stdout
+    assert re.search(r"compiled \d+ fused loop\(s\) \(equation_of_state:tait, term:continuity_density", res.stdout)
+
+
+def test_cache_command(tmp_path, monkeypatch):
+    monkeypatch.setenv("SPHFRAME_CACHE_DIR", str(tmp_path / "c"))
+    res = invoke("cache", "info")
+    assert res.exit_code == 0 and str(tmp_path / "c" / "loops") in res.output and "not created yet" in res.output
+    (tmp_path / "c" / "loops").mkdir(parents=True)
+    (tmp_path / "c" / "loops" / "sphframe_loops_0123.py").write_text("# x\n")
+    (tmp_path / "c" / "loops" / "keep_me.txt").write_text("not ours")
+    assert "generated modules: 1 (loops 1" in invoke("cache", "info").output
+    res = invoke("cache", "clear")
+    assert res.exit_code == 0 and "removed 1 files" in res.output, res.output
+    assert (tmp_path / "c" / "loops" / "keep_me.txt").exists()  # only sphframe's generated files go
+
+
+def test_open_run_gives_ds_sph_backed_by_the_registered_diagnostics(run_output):
+    from sphframe.analysis.diagnostics import KineticEnergy, LinearMomentum, MaxSpeed
+
+    out, _ = run_output
+    code = ("import sys, sphframe; ds = sphframe.open_run(sys.argv[1]); "
+            "print(type(ds).__name__, hasattr(ds, 'sph'), 'kinetic_energy' in ds.sph.time_series())")
+    r = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=300)
+    assert r.stdout.split() == ["Dataset", "True", "True"], r.stderr
+    ds = sphframe.open_run(out)
+    ts = ds.sph.time_series()
+    for cls in (KineticEnergy, LinearMomentum, MaxSpeed):
+        np.testing.assert_array_equal(ts[cls.name].values, cls().compute(ds).transpose("time", ...).values)
+    np.testing.assert_array_equal(ts["momentum"].values, ts["linear_momentum"].values)
+    ds.close()
