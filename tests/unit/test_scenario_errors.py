@@ -10,7 +10,6 @@ from __future__ import annotations
 import copy
 import os
 import pathlib
-import shutil
 import subprocess
 import sys
 
@@ -102,13 +101,8 @@ def test_base_scenario_is_valid(tmp_path):
 
 # -- the issue's "done when" check -------------------------------------------------------------
 def _sphframe_command():
-    script = pathlib.Path(sys.executable).parent / "sphframe"
-    if script.exists():
-        return [str(script)]
-    found = shutil.which("sphframe")
-    if found:
-        return [found]
-    return [sys.executable, "-c", "from sphframe.cli import main; main()"]
+    """``python -m sphframe``: the code pytest imports, not a ``sphframe`` script of another install."""
+    return [sys.executable, "-m", "sphframe"]
 
 
 def test_done_when_misspelt_kernel_exits_2_naming_kernel_name_and_installed_kernels(tmp_path):
