@@ -56,10 +56,11 @@ def _name(func) -> str:
 
 def check_parts(sim) -> None:
     """Every compiled function of every operation is a numba dispatcher with the right arity."""
+    nojit = bool(numba.config.DISABLE_JIT)  # NUMBA_DISABLE_JIT=1: njit returns the Python function
     for op in sim.ops:
         for part, func in op.compiled().functions().items():
-            py = getattr(func, "py_func", None)
-            if py is None or not hasattr(func, "compile"):
+            py = getattr(func, "py_func", func if nojit else None)
+            if py is None or not (nojit or hasattr(func, "compile")):
                 _fail(sim, op, part, func, "is not a numba.njit function (decorate it with "
                       "@numba.njit(**sphframe.compile.flags.JIT) at the top level of its module)")
             want = len(LEADING[part]) + len(op.arrays) + 1
@@ -131,6 +132,8 @@ def _attribute(sim, module, name, args, exc):
 def compile_loops(sim) -> None:
     """Check the parts, then compile every fused loop of ``sim`` for its argument types."""
     check_parts(sim)
+    if numba.config.DISABLE_JIT:  # debugging in Python: nothing to compile
+        return
     for lp in sim.loops:
         fn = lp.function
         module = sys.modules.get(getattr(fn, "__module__", ""))
