@@ -19,6 +19,8 @@ def printable(text: str) -> str:
 
 
 class ScenarioError(SphframeError):
+    """A mistake in a scenario: the message, the YAML ``path`` and the ``source`` file; exit code 2."""
+
     exit_code = 2
 
     def __init__(self, message: str, path: str | None = None, source: str | None = None):
@@ -37,6 +39,8 @@ class ScenarioError(SphframeError):
 
 
 class SimulationError(SphframeError):
+    """A run that went wrong, with the ``step``, ``time``, ``particle`` and ``quantity``; exit code 3."""
+
     exit_code = 3
 
     def __init__(self, message, step=None, time=None, particle=None, quantity=None):

@@ -21,6 +21,10 @@ Role = Literal["state", "rate", "derived"]
 
 @dataclass(frozen=True)
 class FieldSpec:
+    """One per-particle array: its ``name`` (a Python identifier), ``shape`` (scalar, vector,
+    tensor), unit exponents ``dims`` of (L, M, T, Theta), ``description``, ``role`` (state, rate,
+    derived), for a rate the state it is the derivative of (``rate_of``), and ``dtype``."""
+
     name: str
     shape: Shape
     dims: tuple[int, int, int, int]  # exponents of (L, M, T, Theta)

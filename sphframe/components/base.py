@@ -35,6 +35,10 @@ _SNAKE = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
 class Component:
+    """Base of every component: class metadata (``kind``, ``name``, ``Params``, ``reference``, the
+    docstring with the formula), checked by :meth:`metadata_problems` when the registry loads the
+    class; an instance holds its validated ``params`` and the scene's ``context``."""
+
     kind: ClassVar[str] = "component"
     name: ClassVar[str]
     Params: ClassVar[type[Params]] = Params

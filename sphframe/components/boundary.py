@@ -33,6 +33,10 @@ class BoundaryParams(Params):
 
 
 class Boundary(Component):
+    """Base of boundaries: acts on ``params.axes``; ``periodic`` axes wrap (minimum image in the
+    loops), ``apply(sim)`` runs after every drift; a boundary made of particles (a solid wall) also
+    implements ``generate``, ``prepares``/``prepare`` and ``after_evaluate`` (see docs/plugins.md)."""
+
     kind: ClassVar[str] = "boundary"
     Params: ClassVar[type[Params]] = BoundaryParams
     periodic: ClassVar[bool] = False

@@ -22,6 +22,11 @@ from .base import Operation
 
 
 class EquationOfState(Operation):
+    """Base of equations of state: a per-particle operation computing ``p`` and ``c`` (and ``T``
+    when ``caloric``) from its scalar njit functions ``pressure(rho, U, c)``,
+    ``sound_speed(rho, U, c)`` (``temperature``/``energy`` for caloric ones); NumPy conveniences
+    ``p_of``, ``c_of``, ... map them over arrays."""
+
     kind: ClassVar[str] = "equation_of_state"
     #: True if p depends on the internal energy (then U is a state field the scene must evolve or hold)
     caloric: ClassVar[bool] = False

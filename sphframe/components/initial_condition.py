@@ -14,6 +14,9 @@ from .base import Component
 
 
 class InitialCondition(Component):
+    """Base of initial conditions: ``generate(context)`` returns one particle group as a dict of
+    arrays (at least ``x``, ``v``, ``m``; any state field it gives, e.g. ``rho``, ``T``)."""
+
     kind: ClassVar[str] = "initial_condition"
     writes: ClassVar[tuple[str, ...]] = ("x", "v", "m")
 

@@ -40,6 +40,10 @@ class IntegratorParams(Params):
 
 
 class Integrator(Component):
+    """Base of time integrators: ``step(sim, dt)`` advances every evolved pair of ``sim.evolved``
+    and the positions, calling ``sim.after_drift()`` and ``sim.evaluate()`` as the scheme needs;
+    declares its ``order`` and ``evaluations_per_step`` (``sphframe.testing.check_integrator``)."""
+
     kind: ClassVar[str] = "integrator"
     Params: ClassVar[type[Params]] = IntegratorParams
     #: rate evaluations per step (for cost accounting)

@@ -64,6 +64,10 @@ def _map(f, q):
 
 
 class Kernel(Component):
+    """Base of smoothing kernels ``W(r, h) = sigma_d / h^d f(r / h)``: ``q_max`` (support in units
+    of h), module-level njit ``shape`` f(q) and ``shape_derivative`` f'(q), and ``sigma`` or
+    ``normalisation(dim)``; ``w``/``dwdr`` evaluate W and dW/dr on arrays."""
+
     kind: ClassVar[str] = "kernel"
     Params: ClassVar[type[Params]] = KernelParams
     q_max: ClassVar[float]

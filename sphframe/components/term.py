@@ -27,6 +27,9 @@ CATEGORIES = (
 
 
 class Term(Operation):
+    """Base of physics terms: an :class:`~sphframe.components.base.Operation` (declared ``reads``,
+    ``writes``, ``new_fields`` and compiled parts) with a listing ``category``."""
+
     kind: ClassVar[str] = "term"
     category: ClassVar[str] = "other"
 

@@ -261,3 +261,15 @@ def test_momentum_conservation_and_positive_density(n, seed, dim, periodic_x, h)
         total += ma.sum(axis=0)
         scale += np.abs(ma).sum()
     assert np.all(np.abs(total) <= 1e-10 * scale + 1e-300), f"total momentum change {total}, scale {scale}"
+
+
+@pytest.mark.parametrize("name", ["Component", "Operation", "Compiled", "BuildContext", "Params", "Kernel",
+                                  "EquationOfState", "Term", "Integrator", "Boundary", "InitialCondition",
+                                  "Diagnostic", "FieldSpec"])
+def test_every_base_class_has_a_docstring(name):
+    import sphframe
+
+    cls = getattr(sphframe, name)
+    doc = cls.__dict__.get("__doc__") or ""  # its own, not a parent's
+    assert not doc.startswith(f"{name}("), f"sphframe.{name} has only the signature dataclasses write"
+    assert len(doc.split()) >= 8, f"sphframe.{name} has no docstring saying what its subclasses must give"
