@@ -146,12 +146,11 @@ def compile_loops(sim) -> None:
             jit.compile(sig)
         except numba.core.errors.NumbaError as exc:
             _attribute(sim, module, fn.__name__, args, exc)
-        except Exception as exc:  # noqa: BLE001 - an unreadable numba cache: drop it and compile again
+        except Exception as exc:  # noqa: BLE001 - e.g. numba's cache files could not be saved: drop them, again
             removed = codegen.purge_numba_cache(module.__name__)
-            warnings.warn(f"sphframe: loading the compiled {module.__name__} failed ({type(exc).__name__}: "
+            warnings.warn(f"sphframe: compiling {module.__name__} failed ({type(exc).__name__}: "
                           f"{str(exc)[:200]}); removed its numba cache ({removed} files) and compiled it again",
                           codegen.CacheWarning, stacklevel=2)
-            jit._cache.flush() if hasattr(jit, "_cache") else None
             try:
                 jit.compile(sig)
             except numba.core.errors.NumbaError as exc2:

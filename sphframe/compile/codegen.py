@@ -385,7 +385,30 @@ def load(src: str, fp: str, prefix: str = "sphframe_loops"):
         except BaseException:
             del sys.modules[modname]
             raise
+        for obj in list(vars(mod).values()):
+            _guard_numba_cache(obj, modname)
     return mod
+
+
+def _guard_numba_cache(dispatcher, modname: str) -> None:
+    """Make an unreadable numba cache entry of a generated function a cache miss (with a warning
+    and the module's numba files removed) instead of an exception at its first call."""
+    cache = getattr(dispatcher, "_cache", None)
+    original = getattr(cache, "load_overload", None)
+    if original is None or getattr(original, "_sphframe_guard", False):
+        return
+
+    def load_overload(*args, **kw):
+        try:
+            return original(*args, **kw)
+        except Exception as exc:  # noqa: BLE001 - a corrupt file (UnpicklingError, EOFError, ...)
+            purge_numba_cache(modname)
+            _warn(f"sphframe: numba's cache of {modname} was unreadable ({type(exc).__name__}); removed it "
+                  f"(it is compiled again)")
+            return None
+
+    load_overload._sphframe_guard = True
+    cache.load_overload = load_overload
 
 
 _elementwise: dict = {}

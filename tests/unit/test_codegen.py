@@ -68,6 +68,18 @@ def test_an_unreadable_numba_index_is_removed(fresh_cache):
     assert mod.twice(3.0) == 6.0
 
 
+def test_an_unreadable_numba_data_file_is_a_cache_miss(fresh_cache):
+    src, fp = _module("data")
+    assert codegen.load(src, fp, prefix="sphframe_elem").twice(1.0) == 2.0
+    data = list((fresh_cache / "__pycache__").glob(f"sphframe_elem_{fp}.*.nbc"))
+    assert data, "numba wrote no cache data"
+    data[0].write_bytes(b"garbage")
+    _forget("sphframe_elem", fp)
+    mod = codegen.load(src, fp, prefix="sphframe_elem")  # a new dispatcher: it reads the cache
+    with pytest.warns(CacheWarning, match="unreadable \\(UnpicklingError\\); removed it"):
+        assert mod.twice(4.0) == 8.0
+
+
 def test_a_cache_folder_that_cannot_be_written_falls_back_to_a_temporary_one(tmp_path, monkeypatch):
     blocker = tmp_path / "a_file"
     blocker.write_text("")  # a folder cannot be made below a file (works as root too, unlike chmod)
