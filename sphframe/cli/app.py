@@ -399,6 +399,8 @@ def study(
 def _open_run(path):
     import xarray as xr
 
+    from ..analysis import accessor  # noqa: F401  (registers ds.sph)
+
     if not os.path.exists(path):
         _fail(ScenarioError(f"the file '{path}' does not exist"))
     try:

@@ -366,3 +366,38 @@ def test_open_run_gives_ds_sph_backed_by_the_registered_diagnostics(run_output):
         np.testing.assert_array_equal(ts[cls.name].values, cls().compute(ds).transpose("time", ...).values)
     np.testing.assert_array_equal(ts["momentum"].values, ts["linear_momentum"].values)
     ds.close()
+
+
+def test_analyze_prints_the_registered_diagnostics(run_output, monkeypatch):
+    """``sphframe analyze`` shows the built-in diagnostics and a plugin's time-series diagnostic, each
+    computed once, by the diagnostic class (the same numbers as ``compute``)."""
+    import types
+
+    import sphframe.registry as registry_module
+    from sphframe import hookimpl
+    from sphframe.analysis.diagnostics import KineticEnergy
+    from sphframe.plugins import get_plugin_manager
+
+    class DoubleKinetic(KineticEnergy):
+        """Twice the kinetic energy, 2 E_k (a test diagnostic)."""
+
+        name = "double_kinetic"
+
+        def compute(self, ds):
+            return 2.0 * super().compute(ds)
+
+    plug = types.SimpleNamespace(sphframe_register_diagnostics=hookimpl(lambda: [DoubleKinetic]))
+    monkeypatch.setattr(registry_module, "_DEFAULT", registry_module.build_registry(
+        get_plugin_manager(autoload=False, extra_plugins=[("diag-dist", plug)])))
+    out, _ = run_output
+    res = invoke("analyze", out)
+    assert res.exit_code == 0, res.output
+    lines = res.stdout.splitlines()
+    head = lines[0].split()
+    assert head[:2] == ["time", "E_kin"] and "double_kinet" in head[-1], head
+    ds = sphframe.open_run(out)
+    ek = KineticEnergy().compute(ds).values
+    rows = [ln.split() for ln in lines[1:1 + len(ek)]]
+    assert [float(r[1]) for r in rows] == [float(f"{v:11.5g}") for v in ek]
+    assert [float(r[-1]) for r in rows] == [float(f"{2 * v:11.5g}") for v in ek]
+    ds.close()
