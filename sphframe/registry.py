@@ -186,7 +186,8 @@ def default_plugin_manager():
 
 def default_registry() -> Registry:
     """The registry of the installed components (built once per process)."""
-    global _DEFAULT
+    global _DEFAULT, _DEFAULT_PM
     if _DEFAULT is None:
         _DEFAULT = build_registry(default_plugin_manager())
+        _DEFAULT_PM = None  # from now on the registry's own
     return _DEFAULT

@@ -16,7 +16,8 @@ from .harness import evaluate_op, make_context, random_fields
 
 __all__ = [
     "check_metadata", "check_params_model", "check_kernel", "check_eos", "check_pair_momentum",
-    "check_declared_fields", "check_integrator", "check_diagnostic", "example_params", "evaluate_op",
+    "check_declared_fields", "check_integrator", "check_diagnostic", "example_params", "pair_momentum_applies",
+    "diagnostic_dataset", "evaluate_op",
     "make_context", "random_fields", "default_kernel",
 ]
 

@@ -320,6 +320,7 @@ def test_help_and_version_do_not_build_the_registry(monkeypatch, capsys):
         raise AssertionError("the registry was built")
 
     monkeypatch.setattr(registry_module, "_DEFAULT", None)
+    monkeypatch.setattr(registry_module, "_DEFAULT_PM", None)  # restored after: no plugin manager leaks
     monkeypatch.setattr(registry_module, "build_registry", refuse)
     monkeypatch.setattr(warnings, "showwarning", warnings.showwarning)
     for argv, expect in ((["--help"], "validate"), (["--version"], f"sphframe {sphframe.__version__}")):
@@ -394,7 +395,7 @@ def test_analyze_prints_the_registered_diagnostics(run_output, monkeypatch):
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
     head = lines[0].split()
-    assert head[:2] == ["time", "E_kin"] and "double_kinet" in head[-1], head
+    assert head[:2] == ["time", "E_kin"] and head[-1] == "double_kine", head  # 11 characters
     ds = sphframe.open_run(out)
     ek = KineticEnergy().compute(ds).values
     rows = [ln.split() for ln in lines[1:1 + len(ek)]]
