@@ -62,4 +62,6 @@ def test_effect_cost_variants_are_valid_scenarios(tmp_path):
 
 def test_scaling_3d_scenario_is_valid(tmp_path):
     scaling = _module("scaling")
-    _plan(tmp_path, scaling.SCENARIO_3D.format(n=6, h=1 / 6), "box3d.yaml")
+    plan = _plan(tmp_path, scaling.SCENARIO_3D.format(n=6, h=1 / 6), "box3d.yaml")
+    assert plan.n_particles == 6 ** 3 and plan.scenario.domain.dim == 3
+    assert plan.loops[-1] == ["term:continuity_density", "term:pressure_gradient", "term:morris_viscosity"]
