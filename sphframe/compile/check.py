@@ -42,11 +42,11 @@ def _path(sim, op) -> str | None:
     return None
 
 
-def _fail(sim, op, part, func, message):
+def _fail(sim, op, part, func, message, source=None):
     ref = _name(func)
     raise ScenarioError(f"{codegen.label(op)}: its {part} function {ref} {message}; the fused loop calls it as "
                         f"{expected_signature(part, op.arrays)} (arrays: the declared reads, then the writes)",
-                        path=_path(sim, op), source=getattr(sim, "source", None))
+                        path=_path(sim, op), source=source)
 
 
 def _name(func) -> str:
@@ -54,7 +54,7 @@ def _name(func) -> str:
     return f"{getattr(py, '__module__', '?')}:{getattr(py, '__qualname__', repr(py))}"
 
 
-def check_parts(sim) -> None:
+def check_parts(sim, source: str | None = None) -> None:
     """Every compiled function of every operation is a numba dispatcher with the right arity."""
     nojit = bool(numba.config.DISABLE_JIT)  # NUMBA_DISABLE_JIT=1: njit returns the Python function
     for op in sim.ops:
@@ -62,7 +62,7 @@ def check_parts(sim) -> None:
             py = getattr(func, "py_func", func if nojit else None)
             if py is None or not (nojit or hasattr(func, "compile")):
                 _fail(sim, op, part, func, "is not a numba.njit function (decorate it with "
-                      "@numba.njit(**sphframe.compile.flags.JIT) at the top level of its module)")
+                      "@numba.njit(**sphframe.compile.flags.JIT) at the top level of its module)", source)
             want = len(LEADING[part]) + len(op.arrays) + 1
             try:
                 params = list(inspect.signature(py).parameters.values())
@@ -74,7 +74,8 @@ def check_parts(sim) -> None:
             required = [p for p in positional if p.default is p.empty]
             if not (len(required) <= want <= len(positional)):
                 got = ", ".join(p.name for p in positional)
-                _fail(sim, op, part, func, f"takes {len(positional)} arguments ({got}) but is called with {want}")
+                _fail(sim, op, part, func, f"takes {len(positional)} arguments ({got}) but is called with {want}",
+                      source)
 
 
 def _loop_args(sim, lp):
@@ -106,7 +107,7 @@ def _op_of(sim, ref):
     return None
 
 
-def _attribute(sim, module, name, args, exc):
+def _attribute(sim, module, name, args, exc, source=None):
     """Find the part that makes loop ``name`` fail to compile; raise a ScenarioError naming it."""
     jit = getattr(module, "_" + name)
     types = dict(zip(inspect.signature(jit.py_func).parameters, (numba.typeof(a) for a in args)))
@@ -123,15 +124,18 @@ def _attribute(sim, module, name, args, exc):
                 hint = (" -- it writes a field it declares only as a read; declare the field in 'writes' (or stop "
                         "writing it)")
             if op is None:
-                raise ScenarioError(f"{meta['label']}: {meta['function']} does not compile: {msg}{hint}") from None
-            _fail(sim, op, meta["part"], func, f"does not compile{hint}: {msg}")
+                raise ScenarioError(f"{meta['label']}: {meta['function']} does not compile: {msg}{hint}",
+                                    source=source) from None
+            _fail(sim, op, meta["part"], func, f"does not compile{hint}: {msg}", source)
     raise ScenarioError(f"the fused loop {name} does not compile (its parts compile on their own): "
-                        f"{_first_line(exc)}; the generated source is sim.loop_source") from None
+                        f"{_first_line(exc)}; the generated source is sim.loop_source",
+                        source=source) from None
 
 
-def compile_loops(sim) -> None:
-    """Check the parts, then compile every fused loop of ``sim`` for its argument types."""
-    check_parts(sim)
+def compile_loops(sim, source: str | None = None) -> None:
+    """Check the parts, then compile every fused loop of ``sim`` for its argument types; a failure is
+    a ScenarioError (``source``: the scenario file, named in it)."""
+    check_parts(sim, source)
     if numba.config.DISABLE_JIT:  # debugging in Python: nothing to compile
         return
     for lp in sim.loops:
@@ -145,7 +149,7 @@ def compile_loops(sim) -> None:
         try:
             jit.compile(sig)
         except numba.core.errors.NumbaError as exc:
-            _attribute(sim, module, fn.__name__, args, exc)
+            _attribute(sim, module, fn.__name__, args, exc, source)
         except Exception as exc:  # noqa: BLE001 - e.g. numba's cache files could not be saved: drop them, again
             removed = codegen.purge_numba_cache(module.__name__)
             warnings.warn(f"sphframe: compiling {module.__name__} failed ({type(exc).__name__}: "
@@ -154,4 +158,4 @@ def compile_loops(sim) -> None:
             try:
                 jit.compile(sig)
             except numba.core.errors.NumbaError as exc2:
-                _attribute(sim, module, fn.__name__, args, exc2)
+                _attribute(sim, module, fn.__name__, args, exc2, source)

@@ -333,7 +333,7 @@ def build_simulation(scenario, resolved=None, registry=None, source=None, compil
                      loops=compiled_loops, evolved=evolved, bounds=bounds, periodic=tuple(periodic),
                      output_fields=out_fields, context=ctx, registry=reg, loop_source=src, groups=groups,
                      host_ops=host_ops)
-    compile_loops(sim)  # a plugin's mistake is a ScenarioError now, not a numba traceback at the first step
+    compile_loops(sim, source)  # a plugin's mistake is a ScenarioError now, not a numba traceback at the first step
     sim.after_drift()  # wrap initial positions into periodic boxes
     if needs_energy:
         _initial_energy(sim, source)

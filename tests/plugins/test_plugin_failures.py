@@ -554,7 +554,7 @@ def test_a_broken_pair_function_is_one_scenario_error_at_build_time(tmp_path, te
     assert f"{__name__}:{fn.py_func.__name__}" in msg  # module:function
     assert "pair(i, j, dx, r, w, dwr, m, dvdt, c)" in msg  # the expected signature
     assert says in msg
-    assert info.value.path == "terms[2]"
+    assert info.value.path == "terms[2]" and info.value.source == str(path)
     assert "Traceback" not in msg and len(msg) < 1500
 
 
