@@ -95,7 +95,9 @@ def build_registry(pm=None) -> Registry:
             dist = dist_of.get(impl.plugin_name, impl.plugin_name)
             try:
                 classes = impl.function() or []
-            except Exception as exc:
+            except KeyboardInterrupt:
+                raise
+            except BaseException as exc:  # SystemExit included: a plugin must not end the process
                 _problem(reg, dist, impl.plugin_name, f"hook {hookname} raised {type(exc).__name__}: {exc}")
                 continue
             if not isinstance(classes, (list, tuple)):

@@ -634,3 +634,13 @@ def test_an_exception_in_a_validate_hook_names_its_plugin(tmp_path):
     msg = str(info.value)
     assert "plugin 'buggy-validator' from distribution 'buggy-validator'" in msg
     assert "KeyError" in msg and "no such thing" in msg
+
+
+def test_a_register_hook_calling_sys_exit_is_isolated():
+    def exits():
+        raise SystemExit(3)
+
+    with pytest.warns(PluginWarning, match="hook sphframe_register_terms raised SystemExit: 3"):
+        reg = build_registry(get_plugin_manager(autoload=False, extra_plugins=[
+            ("exit-hook-dist", plugin(sphframe_register_terms=exits)), ("good-dist", good_plugin())]))
+    assert reg.get("term", "extra_term").distribution == "good-dist"
