@@ -61,7 +61,7 @@ def test_conservation_without_thermostat(tmp_path):
 def test_energy_error_converges_at_second_order():
     """The leapfrog is second order, so is the energy error at t = 1.  Measured on this 16 x 16 drop
     (dt = 0.04, 0.02, 0.01, 0.005: observed orders 2.25, 2.14, 2.08, approaching 2 from above;
-    /tmp/eorder.py in the arch-codegen notes), the (0.02, 0.01) pair gives 2.14: 2 +- 0.1 would fail
+    benchmarks/energy_order.py), the (0.02, 0.01) pair gives 2.14: 2 +- 0.1 would fail
     at order 1.9 or 2.1 (first order, 1.6, fails by far); the bounds leave 0.04 above the measurement
     and 0.24 below it."""
     drifts = []

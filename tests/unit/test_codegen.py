@@ -164,3 +164,33 @@ def test_readonly_view_shares_memory():
     assert not v.flags.writeable and a.flags.writeable
     a[0] = 7.0
     assert v[0] == 7.0
+
+
+NOJIT_PROBE = """
+import sys, numpy as np
+from sphframe.scenario.build import build_from_file
+sim = build_from_file(sys.argv[1], ["particles.0.initial_condition.n_per_side=10", "kernel.h=0.1"])
+sim.run(max_steps=2)
+np.save(sys.argv[2], sim.fields["v"])
+"""
+
+
+def test_numba_disable_jit_gives_the_same_run(tmp_path):
+    """Debugging as Python (docs/plugins.md): with NUMBA_DISABLE_JIT=1 the build skips the compile
+    checks and the generated loops run as Python, with the same result."""
+    import os
+    import subprocess
+
+    scenario = ROOT / "scenarios" / "taylor_green_2d.yaml"
+    out = {}
+    for flag in ("0", "1"):
+        env = {**os.environ, "NUMBA_DISABLE_JIT": flag, "SPHFRAME_CACHE_DIR": str(tmp_path / f"c{flag}")}
+        if flag == "0":
+            env["SPHFRAME_CACHE_DIR"] = os.environ.get("SPHFRAME_CACHE_DIR", str(tmp_path / "c0"))
+        path = tmp_path / f"v{flag}.npy"
+        r = subprocess.run([sys.executable, "-c", NOJIT_PROBE, str(scenario), str(path)], capture_output=True,
+                           text=True, env=env, timeout=300)
+        assert r.returncode == 0, r.stderr
+        out[flag] = np.load(path)
+    assert np.abs(out["1"]).max() > 0.5
+    np.testing.assert_allclose(out["1"], out["0"], rtol=1e-12, atol=1e-15)
