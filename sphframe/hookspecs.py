@@ -45,17 +45,26 @@ def sphframe_register_initial_conditions() -> list[type]:
 @hookspec
 def sphframe_register_diagnostics() -> list[type]:
     """Return diagnostic classes (subclasses of ``sphframe.Diagnostic``): reductions of a run's
-    dataset; those giving a time series are added as columns to ``sphframe analyze``."""
+    dataset; those giving a time series are columns of ``ds.sph.time_series()`` and of
+    ``sphframe analyze``."""
 
 
 @hookspec
 def sphframe_validate_simulation(simulation) -> None:
-    """Inspect a built ``Simulation`` before it runs; raise ``sphframe.ScenarioError`` to refuse it."""
+    """Inspect a built ``Simulation`` before it runs; raise ``sphframe.ScenarioError`` to refuse it.
+
+    Called one plugin at a time (:func:`sphframe.plugins.call_validate_hooks`): a refusal is
+    re-raised naming the plugin and its distribution; any other exception becomes a
+    ``ScenarioError`` naming them (a bug of that plugin, never a raw traceback)."""
 
 
 @hookspec
 def sphframe_register_commands(app) -> None:
-    """Add sub-commands to the ``sphframe`` typer application ``app``."""
+    """Add sub-commands to the ``sphframe`` typer application ``app``.
+
+    Called at CLI start-up from the plugin manager (the registry is not built for it).  A command
+    named like a built-in one is refused with a warning naming the plugin; a plugin that raises
+    is named and skipped."""
 
 
 REGISTER_HOOKS = {
