@@ -481,7 +481,7 @@ def main():
         sys.exit(0)
     _register_plugin_commands()
     try:
-        app()
+        app(prog_name="sphframe")
     except KeyboardInterrupt:
         typer.echo("interrupted; every finished frame is in the output file", err=True)
         sys.exit(130)
