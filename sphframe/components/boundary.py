@@ -33,8 +33,9 @@ class BoundaryParams(Params):
 
 
 class Boundary(Component):
-    """Base class of boundaries: periodic axes, or an action after each drift (:meth:`apply`), or
-    solid particles (:meth:`generate`, :meth:`prepare`, :meth:`after_evaluate`)."""
+    """Base of boundaries: acts on ``params.axes``; ``periodic`` axes wrap (minimum image in the
+    loops), ``apply(sim)`` runs after every drift; a boundary made of particles (a solid wall) also
+    implements ``generate``, ``prepares``/``prepare`` and ``after_evaluate`` (see docs/plugins.md)."""
 
     kind: ClassVar[str] = "boundary"
     #: the study metric (``sphframe.study.METRICS``) measuring a run with this boundary, or None

@@ -31,10 +31,11 @@ from .base import Operation
 
 
 class EquationOfState(Operation):
-    """Base class of equations of state: ``p(rho, U)``, ``c(rho, U)`` and, for a caloric EOS,
-    ``T(rho, U)`` and ``U(rho, T)`` as class attributes (njit functions of ``(a, b, c)``, ``c`` =
-    :meth:`constants`), one ``particle`` function in :meth:`compiled`, and the thermodynamic
-    contract (:meth:`heat_capacity`, :meth:`derived_state`, :meth:`initial_state`)."""
+    """Base of equations of state: a per-particle operation computing ``p`` and ``c`` (and ``T``
+    when ``caloric``) from its scalar njit functions ``pressure(rho, U, c)``,
+    ``sound_speed(rho, U, c)`` (``temperature``/``energy`` for caloric ones, ``c`` =
+    :meth:`constants`); NumPy conveniences ``p_of``, ``c_of``, ... map them over arrays; and the
+    thermodynamic contract (:meth:`heat_capacity`, :meth:`derived_state`, :meth:`initial_state`)."""
 
     kind: ClassVar[str] = "equation_of_state"
     #: True if p depends on the internal energy (then U is a state field the scene must evolve or hold)

@@ -16,7 +16,8 @@ from .base import Component
 
 
 class InitialCondition(Component):
-    """Base class of initial conditions: :meth:`generate` makes one particle group."""
+    """Base of initial conditions: ``generate(context)`` returns one particle group as a dict of
+    arrays (at least ``x``, ``v``, ``m``; any state field it gives, e.g. ``rho``, ``T``)."""
 
     kind: ClassVar[str] = "initial_condition"
     writes: ClassVar[tuple[str, ...]] = ("x", "v", "m")

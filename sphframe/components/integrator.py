@@ -40,9 +40,11 @@ class IntegratorParams(Params):
 
 
 class Integrator(Component):
-    """Base class of time integrators: :meth:`step` advances ``sim.evolved`` by ``dt``, calling
-    ``sim.evaluate()`` for the rates; the time step comes from ``params.dt`` (:class:`TimeStep`),
-    given as a mapping or, for a fixed step, a number (``dt: 0.01``; the JSON Schema says so too)."""
+    """Base of time integrators: ``step(sim, dt)`` advances every evolved pair of ``sim.evolved``
+    and the positions, calling ``sim.after_drift()`` and ``sim.evaluate()`` as the scheme needs;
+    declares its ``order`` and ``evaluations_per_step`` (``sphframe.testing.check_integrator``).
+    The time step comes from ``params.dt`` (:class:`TimeStep`), given as a mapping or, for a fixed
+    step, a number (``dt: 0.01``; the JSON Schema says so too)."""
 
     kind: ClassVar[str] = "integrator"
     Params: ClassVar[type[Params]] = IntegratorParams

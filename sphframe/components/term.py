@@ -33,8 +33,8 @@ CATEGORIES = (
 
 
 class Term(Operation):
-    """Base class of physics terms (an :class:`~sphframe.components.base.Operation` of kind ``term``
-    with a listing ``category``)."""
+    """Base of physics terms: an :class:`~sphframe.components.base.Operation` (declared ``reads``,
+    ``writes``, ``new_fields`` and compiled parts) with a listing ``category``."""
 
     kind: ClassVar[str] = "term"
     category: ClassVar[str] = "other"

@@ -30,9 +30,11 @@ from pydantic import ValidationError
 
 from ..components.base import BuildContext
 from ..compile import codegen
+from ..compile.check import compile_loops
 from ..compile.schedule import ScheduleError, schedule
 from ..errors import ScenarioError, format_path
 from ..fields import ALWAYS, CORE_FIELDS
+from ..plugins import call_validate_hooks
 from ..registry import default_registry
 from ..simulation import CompiledLoop, Simulation
 from .load import describe_validation_error, load_scenario, validate_components
@@ -395,12 +397,13 @@ def generate(plan: Plan) -> Simulation:
                      loops=loops, evolved=plan.evolved, bounds=plan.context.bounds, periodic=plan.periodic,
                      output_fields=plan.output_fields, context=plan.context, registry=plan.registry,
                      loop_source=src, groups=groups, host_ops=plan.host_ops)
+    compile_loops(sim, plan.source)  # a plugin's mistake is a ScenarioError now, not a numba traceback at the first step
     sim.after_drift()  # wrap initial positions into periodic boxes
     if plan.derived:
         _initial_state(sim, plan)
     pm = plan.registry.plugin_manager
     if pm is not None:
-        pm.hook.sphframe_validate_simulation(simulation=sim)
+        call_validate_hooks(pm, sim)
     sim.stats.build_time = _time.perf_counter() - plan.t_start
     return sim
 
@@ -452,7 +455,8 @@ def _compile_loops(plan: Plan) -> tuple[str, list]:
     dim, kernel = plan.context.dim, plan.kernel
     plans, hs, cuts, tags = _loop_plans(plan)
     try:
-        src, fp, entries = codegen.generate(dim, tuple(plan.periodic), type(kernel), plans, plan.fields)
+        src, fp, entries = codegen.generate(dim, tuple(plan.periodic), type(kernel), plans, plan.fields,
+                                           ops={tags[id(op)]: op for op in plan.ops})
     except TypeError as exc:
         raise plan.error(str(exc), "terms") from None
     module = codegen.load(src, fp)
