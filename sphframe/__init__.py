@@ -4,6 +4,10 @@ Public names for scenario users and plugin authors.
 """
 __version__ = "0.1.0"
 
+from .interrupt import install_if_cli as _install_if_cli  # noqa: E402
+
+_install_if_cli()  # the sphframe command: SIGINT/SIGTERM during start-up give one line, not a traceback
+
 from .components.base import BuildContext, Compiled, Component, Operation, Params  # noqa: E402
 from .components.boundary import Boundary, BoundaryParams  # noqa: E402
 from .components.eos import EquationOfState  # noqa: E402

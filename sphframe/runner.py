@@ -1,20 +1,37 @@
-"""Run a scenario file end to end (what ``sphframe run`` does)."""
+"""Run a scenario file end to end (what ``sphframe run`` does), without ever losing or corrupting a file.
+
+Order of a run (docs/stability.md, "Output safety"):
+
+1. read and validate the scenario (nothing is written yet);
+2. the output path is compared with every input of the scene (the scenario file, its ``extends``
+   files, any file a component reads such as ``from_netcdf``'s, a restart source other than the
+   output) by device and inode: an output that is an input is always refused;
+3. the output's lock (:mod:`sphframe.output.lock`) is taken for the run's whole life: a second
+   writer is refused naming the holder;
+4. an existing output is refused unless ``overwrite`` (or it is the restart file itself);
+5. a restart is validated (:func:`sphframe.output.restart.inspect`) before the scene is built, a
+   finished run is left as it is, and the file's history records the restart;
+6. build, run, write; on an interrupt the file is closed with status ``interrupted``.
+"""
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
 
 from .errors import ScenarioError
-from .output.writer import FrameWriter
-from .scenario.build import build_from_file
+from .output.writer import FrameWriter, command_line, now_iso
 
 
 @dataclass
 class RunResult:
     simulation: object
     path: str
+    #: set when nothing was run (a restart of a finished run): the sentence saying so
+    nothing_to_do: str | None = None
 
     def summary(self) -> str:
+        if self.nothing_to_do:
+            return self.nothing_to_do
         s = self.simulation
         st = s.stats
         a = st.as_attrs(s.n)
@@ -39,43 +56,140 @@ def set_threads(n, path="--threads"):
         numba.set_num_threads(n)
 
 
-def _check_output(out, scenario_path, where):
-    if os.path.exists(out) and os.path.exists(scenario_path) and os.path.samefile(out, scenario_path):
-        raise ScenarioError(f"the output file '{out}' is the scenario file itself; choose another output path",
-                            path=where, source=str(scenario_path))
+def _file_id(p):
+    try:
+        st = os.stat(p)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+def _strings(obj):
+    if isinstance(obj, dict):
+        for v in obj.values():
+            yield from _strings(v)
+    elif isinstance(obj, list):
+        for v in obj:
+            yield from _strings(v)
+    elif isinstance(obj, str) and 0 < len(obj) < 4096 and "\n" not in obj:
+        yield obj
+
+
+def scene_inputs(path, resolved) -> list[tuple[str, str]]:
+    """(file, what it is) for every file the scene reads: the scenario, its extends graph, and every
+    string of the resolved scenario (outside ``output``) that names an existing file."""
+    from .scenario.load import scenario_files
+
+    out = [(str(path), "the scenario file")]
+    try:
+        out += [(f, "a file the scenario extends") for f in scenario_files(path)]
+    except ScenarioError:
+        pass
+    for key, sub in (resolved or {}).items():
+        if key == "output":
+            continue
+        for s in _strings(sub):
+            try:
+                if os.path.isfile(s):
+                    out.append((s, f"an input of the scene (in '{key}')"))
+            except (OSError, ValueError):
+                pass
+    return out
+
+
+def check_not_input(out, inputs, where):
+    """Refuse an output path that is (by device and inode, or by real path) one of ``inputs``."""
+    oid, oreal = _file_id(out), os.path.realpath(out)
+    for f, what in inputs:
+        if (oid is not None and _file_id(f) == oid) or os.path.realpath(f) == oreal:
+            raise ScenarioError(f"the output file '{out}' is {what} ('{f}'); writing it would destroy that input. "
+                                f"Choose another output path", path=where)
 
 
 def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, progress=None,
-                 restart=None) -> RunResult:
+                 restart=None, overwrite=False, allow_changes=False) -> RunResult:
     """Build and run a scenario; with ``restart`` continue from that file's last complete frame
     (appending to it, unless ``output`` names another file)."""
-    check_threads(threads)  # before the (slow) build: a bad --threads fails at once
-    if output:
-        _check_output(output, path, "--output")
-    sim = build_from_file(path, overrides)
-    if threads is not None:
-        sim.scenario.run.threads = threads
-    else:
-        set_threads(sim.scenario.run.threads, path="run.threads")  # validates run.threads
-    if restart is not None:
-        from .output.restart import restore
+    from .output.lock import OutputLock, describe_holder, holder_if_locked
+    from .scenario.load import load_scenario
 
+    check_threads(threads)  # before the (slow) build: a bad --threads fails at once
+    scenario, resolved = load_scenario(path, overrides)
+    if restart is not None:
         if not os.path.exists(restart):
             raise ScenarioError(f"the restart file '{restart}' does not exist", path="--restart")
-        frame = restore(sim, restart)
+        if not os.path.isfile(restart):
+            raise ScenarioError(f"the restart file '{restart}' is not a regular file", path="--restart")
         out = output or restart
-        _check_output(out, path, "--output")
-        if os.path.abspath(out) == os.path.abspath(restart):
-            writer = FrameWriter(out, sim, restart_from=restart, frame=frame)
+    else:
+        out = output or scenario.output.path or f"{scenario.name}.nc"
+    where = "--output" if output else ("--restart" if restart is not None else "output.path")
+    append = restart is not None and _file_id(out) is not None and _file_id(out) == _file_id(restart)
+    inputs = scene_inputs(path, resolved)
+    if restart is not None and not append:
+        inputs.append((restart, "the restart source"))
+    check_not_input(out, inputs, where)
+    if os.path.isdir(out):
+        raise ScenarioError(f"the output '{out}' is a directory", path=where)
+
+    lock = OutputLock(out, where=where).acquire()
+    try:
+        if restart is not None and not append:
+            h = holder_if_locked(restart)
+            if h is not None:
+                raise ScenarioError(f"the restart file '{restart}' is still being written ({describe_holder(h)}); "
+                                    f"wait for that run to end or stop it first", path="--restart")
+        if not append and os.path.exists(out) and not overwrite:
+            raise ScenarioError(f"the output file '{out}' already exists; sphframe never overwrites a file "
+                                f"unasked. Give --overwrite to replace it, --restart {out} to continue it, or "
+                                f"another -o", path=where)
+        history = None
+        info = None
+        if restart is not None:
+            from .output.restart import inspect
+
+            info = inspect(restart, scenario, allow_changes=allow_changes)
+            end = scenario.run.end_time
+            if append and info.status.startswith("complete") and info.time >= end * (1 - 1e-12) and \
+                    info.frame == info.n_records - 1:
+                return RunResult(None, os.path.abspath(out), nothing_to_do=(
+                    f"'{out}' is a finished run (status complete, t = {info.time:.6g} >= end_time {end:g}); "
+                    f"nothing to do, the file is unchanged"))
+            history = f"{now_iso()}: restarted from frame {info.frame} (t = {info.time:.9g}, step {info.step}) " \
+                      f"of '{os.path.basename(restart)}' by {command_line()}"
+            if info.changes:
+                history += " with --allow-changes: " + "; ".join(info.changes)[:4000]
+        if lock.stale:
+            import sys
+
+            print(f"warning: took over a stale lock of '{out}' left by a run that ended "
+                  f"({describe_holder(lock.stale)})", file=sys.stderr)
+        from .scenario.build import build_simulation
+
+        sim = build_simulation(scenario, resolved, source=str(path))
+        if threads is not None:
+            sim.scenario.run.threads = threads
+        else:
+            set_threads(sim.scenario.run.threads, path="run.threads")  # validates run.threads
+        if restart is not None:
+            from .output.restart import restore
+
+            frame = restore(sim, restart, info.frame)
+            if append:
+                writer = FrameWriter(out, sim, restart_from=restart, frame=frame, history=history)
+            else:
+                writer = FrameWriter(out, sim, history=history)
         else:
             writer = FrameWriter(out, sim)
-    else:
-        out = output or sim.scenario.output.path or f"{sim.scenario.name}.nc"
-        _check_output(out, path, "--output" if output else "output.path")
-        writer = FrameWriter(out, sim)
-    try:
-        sim.run(max_steps=max_steps, writer=writer, progress=progress)
-    except BaseException:
-        writer.close()
-        raise
-    return RunResult(sim, os.path.abspath(out))
+        try:
+            sim.run(max_steps=max_steps, writer=writer, progress=progress)
+        except BaseException as exc:
+            from .errors import SimulationError
+
+            if not isinstance(exc, SimulationError):
+                writer.close(status=f"interrupted at step {sim.step}, t = {sim.time:.6g} "
+                                    f"({type(exc).__name__}); continue with --restart")
+            raise
+        return RunResult(sim, os.path.abspath(out))
+    finally:
+        lock.release()

@@ -260,8 +260,21 @@ class Simulation:
         return min(limits)
 
     # -- guard -----------------------------------------------------------------------------
+    #: the speed guard's growth rule: stop when max|v| exceeds SPEED_GROWTH times the scene's velocity
+    #: scale V = max(initial max|v|, M * initial max c, |g| * end_time), with M = MACH_SCALE for a barotropic
+    #: (weakly compressible) equation of state, whose c0 is chosen >= 10 x the flow speed, and M = 1 for a
+    #: caloric one (a compressible gas or fluid may move at the sound speed). See docs/stability.md.
+    SPEED_GROWTH = 2.0
+    MACH_SCALE = 0.1
+    #: references of the guard taken at the run's first frame (a restart sets them from the file's frame 0)
+    guard_reference = None
+
+    def _raise_guard(self, msg, i, name):
+        raise SimulationError(msg, step=self.step, time=self.time, particle=i, quantity=name)
+
     def check_finite(self) -> None:
-        """The blow-up guard: non-finite state, non-positive density, or a runaway speed."""
+        """The blow-up guard: non-finite state, non-positive density, density at or beyond the EOS bound,
+        non-positive temperature where an energy equation runs, a runaway speed, total-energy drift."""
         for name in list(dict.fromkeys(["x", "v"] + [s for s, _ in self.evolved] + [r for _, r in self.evolved])):
             a = self.fields[name]
             i = int(_first_nonfinite(np.ascontiguousarray(a))) if a.size else -1
@@ -277,27 +290,91 @@ class Simulation:
                 raise SimulationError(f"non-positive density rho = {float(rho[i]):.6g} at particle {i}; the run is unstable "
                                       f"(try a smaller time step)", step=self.step, time=self.time, particle=i,
                                       quantity="rho")
-        if self._speed_limit:
-            v = self.fields["v"]
-            if v.shape[0] == 0:
-                return
+            lim = self._density_limit
+            if lim is not None and rho.size:
+                i = int(np.argmax(rho))
+                if not float(rho[i]) < lim:
+                    self._raise_guard(f"density rho = {float(rho[i]):.6g} at particle {i} reached the bound "
+                                      f"{lim:.6g} of the equation of state '{self.eos.name}' (for van der Waals 1/b, "
+                                      f"where the pressure diverges); the run is unstable (try a smaller time step "
+                                      f"or a lower density)", i, "rho")
+        if self._energy_equation and "T" in self.fields and self.fields["T"].size:
+            T = self.fields["T"].reshape(-1)
+            i = int(_first_nonpositive(T))
+            if i >= 0:
+                self._raise_guard(f"non-positive temperature T = {float(T[i]):.6g} at particle {i} (the energy "
+                                  f"equation drove the internal energy below that of T = 0); the run is unstable "
+                                  f"(try a smaller time step, or a dissipative correction)", i, "T")
+        v = self.fields["v"]
+        if v.shape[0] and (self._speed_limit or self._speed_growth_limit):
             i, s2 = _fastest(v)
             i = int(i)
-            if s2 > self._speed_limit ** 2:
+            if self._speed_limit and s2 > self._speed_limit ** 2:
                 raise SimulationError(
                     f"particle {i} moves at {np.sqrt(s2):.3g}, beyond the speed limit {self._speed_limit:.3g} "
                     f"(run.speed_limit); the run is unstable (try a smaller time step)", step=self.step,
                     time=self.time, particle=i, quantity="v")
+            g = self._speed_growth_limit
+            if g and s2 > g * g:
+                self._raise_guard(f"particle {i} moves at {np.sqrt(s2):.3g}, more than {self.SPEED_GROWTH:g} times "
+                                  f"the scene's velocity scale {g / self.SPEED_GROWTH:.3g} (the largest of the initial "
+                                  f"max |v|, c0 / 10 for a weakly compressible fluid or c0, and |g| t_end); the run is unstable (try a smaller "
+                                  f"time step; set run.speed_limit to replace this rule)", i, "v")
+        drift = self.scenario.run.max_energy_drift if hasattr(self.scenario.run, "max_energy_drift") else None
+        if drift is not None and self._E0 is not None:
+            e = self.total_energy()
+            rel = abs(e - self._E0) / max(abs(self._E0), 1e-300)
+            if not rel <= drift:
+                self._raise_guard(f"the total energy (kinetic + internal) drifted by {rel:.3g} relative to its "
+                                  f"initial value {self._E0:.6g}, beyond run.max_energy_drift = {drift:g}",
+                                  None, "energy")
+
+    def total_energy(self, v=None, U=None, m=None) -> float:
+        """sum m (|v|^2 / 2 + U): kinetic plus internal energy (U where the scene has it)."""
+        f = self.fields
+        v = f["v"] if v is None else v
+        m = f["m"] if m is None else m
+        U = (f["U"] if "U" in f else None) if U is None else U
+        e = 0.5 * float(np.sum(m * np.sum(v * v, axis=1)))
+        if U is not None:
+            e += float(np.sum(m * U))
+        return e
 
     def _init_speed_limit(self) -> None:
+        """Set the guard's references: the speed limits, the EOS density bound and the initial energy."""
+        ref = self.guard_reference or {}
+        v0 = ref.get("v", self.fields["v"])
+        c0a = ref.get("c", self.fields.get("c"))
+        c0 = float(c0a.max()) if c0a is not None and np.size(c0a) else 0.0
+        vmax0 = _max_norm(np.ascontiguousarray(v0, dtype=np.float64)) if np.size(v0) else 0.0
         lim = self.scenario.run.speed_limit
         if lim is None:
-            c0 = float(self.fields["c"].max()) if "c" in self.fields and self.n else 0.0
-            lim = 100.0 * max(c0, _max_norm(self.fields["v"]))
+            lim = 100.0 * max(c0, vmax0)
+            gmax = 0.0
+            for t in self.terms:
+                acc = getattr(getattr(t, "params", None), "acceleration", None)
+                if acc is not None:
+                    gmax = max(gmax, float(np.linalg.norm(np.asarray(acc, float))))
+            mach = self.MACH_SCALE if (self.eos is not None and not type(self.eos).caloric) else 1.0
+            self._velocity_scale = max(vmax0, mach * c0, gmax * float(self.scenario.run.end_time))
+            scale = self._velocity_scale
+            self._speed_growth_limit = self.SPEED_GROWTH * scale or None
+        else:
+            self._speed_growth_limit = None  # an explicit run.speed_limit replaces the automatic rules
         self._speed_limit = lim or None
+        dl = getattr(self.eos, "density_limit", None) if self.eos is not None else None
+        self._density_limit = dl() if callable(dl) else None
+        self._energy_equation = any(s == "U" for s, _ in self.evolved)
+        self._E0 = None
+        if getattr(self.scenario.run, "max_energy_drift", None) is not None:
+            self._E0 = self.total_energy(v=ref.get("v"), U=ref.get("U"), m=ref.get("m"))
 
     # -- the time loop --------------------------------------------------------------------
     _speed_limit = None
+    _speed_growth_limit = None
+    _density_limit = None
+    _energy_equation = False
+    _E0 = None
 
     def initialise(self) -> None:
         self.evaluate()
@@ -335,18 +412,24 @@ class Simulation:
         t0 = _time.perf_counter()
         if self.step == 0 and self.stats.evaluations == 0:
             self.initialise()
-        if writer is not None and writer.frames == 0:
-            writer.write_frame(self)
-        next_out = None
+        # the output schedule is exact: frame k is due at k * every, computed from the integer k (never
+        # accumulated), so a restart, which recomputes k from the time, reproduces it bit for bit
+        k_out = next_out = None
         if out.every is not None:
-            next_out = (math.floor(self.time / out.every + 1e-9) + 1) * out.every
+            k_out = math.floor(self.time / out.every + 1e-9)
+            next_out = (k_out + 1) * out.every
         backup = {k: self.fields[k].copy() for k in self._saved_fields(writer)}
         steps_here = 0
         min_dt = self.integrator.params.dt.min
         guard_every = run.guard_every
         loop_start = _time.perf_counter()
         b_time, b_step = self.time, self.step
+        checked = None  # the step the guard last passed
         try:
+            if writer is not None and writer.frames == 0:
+                self.check_finite()  # a written frame is always a good one
+                checked = self.step
+                writer.write_frame(self)
             while self.time < end_time * (1 - 1e-12) and (max_steps is None or steps_here < max_steps):
                 dt = self.time_step()
                 if not (dt >= min_dt) or not math.isfinite(dt):
@@ -372,25 +455,42 @@ class Simulation:
                     self.stats.first_step_wall = _time.perf_counter() - t0
                 if self.step % guard_every == 0:
                     self.check_finite()
+                    checked = self.step
                 due = False
                 if next_out is not None and self.time >= next_out - 1e-9 * max(1.0, out.every):
                     due = True
-                    next_out += out.every
+                    k_out += 1
+                    next_out = (k_out + 1) * out.every
                 elif out.every_steps is not None and self.step % out.every_steps == 0:
                     due = True
                 if writer is not None and due:
+                    if checked != self.step:
+                        self.check_finite()
+                        checked = self.step
                     writer.write_frame(self)
                 if progress is not None:
                     progress(self, end_time, max_steps, steps_here)
+            if checked != self.step:  # the end of a run is checked whatever guard_every says
+                self.check_finite()
+                checked = self.step
         except SimulationError as exc:
             self.stats.loop_time += _time.perf_counter() - loop_start
             self.stats.wall_time += _time.perf_counter() - t0
             if writer is not None:
-                # the state before the failing step was good: restore it and keep it as the last frame
-                for k, a in backup.items():
-                    np.copyto(self.fields[k], a)
-                self.time, self.step = b_time, b_step
-                if writer.last_step != self.step:
+                # the state before the failing step: keep it as the last frame if the guard passes it
+                # (with guard_every > 1 it was not checked when it was reached)
+                if checked != self.step and self.step != b_step:
+                    for k, a in backup.items():
+                        np.copyto(self.fields[k], a)
+                    self.time, self.step = b_time, b_step
+                good = checked == self.step
+                if not good:
+                    try:
+                        self.check_finite()
+                        good = True
+                    except SimulationError:
+                        good = False
+                if good and writer.last_step != self.step:
                     writer.write_frame(self)
                 writer.finish(self, status=f"failed: {exc}")
             raise

@@ -73,18 +73,28 @@ def run(
     quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
     restart: Optional[str] = typer.Option(None, "--restart", help="continue from the last complete frame of this "
                                           "run file (appends to it unless -o names another file)"),
+    overwrite: bool = typer.Option(False, "--overwrite", help="replace an existing output file (never an input)"),
+    allow_changes: bool = typer.Option(False, "--allow-changes", help="with --restart: continue even though the "
+                                       "scenario's physics differs from the file's (recorded in its history)"),
 ):
     """Run a scenario and write its frames to a netCDF file."""
+    from ..output.writer import OutputError
     from ..runner import run_scenario
 
+    progress = None
     try:
         progress = None if quiet else _Progress()
         res = run_scenario(scenario, output=output, overrides=set_, max_steps=max_steps, threads=threads,
-                           progress=progress, restart=restart)
+                           progress=progress, restart=restart, overwrite=overwrite, allow_changes=allow_changes)
         if progress:
             progress.done()
     except SimulationError as exc:
         typer.echo(f"\nerror: the run failed at {exc}\nThe last good frame was written; the file stays valid.", err=True)
+        raise typer.Exit(3)
+    except OutputError as exc:
+        if progress:
+            progress.done()
+        typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(3)
     except SphframeError as exc:
         _fail(exc, getattr(exc, "exit_code", 2))
@@ -104,6 +114,50 @@ def validate(
     except SphframeError as exc:
         _fail(exc)
     typer.echo(report)
+    for w in _absurd_run_warnings(scenario, set_):
+        typer.echo(f"warning: {w}", err=True)
+
+
+def _absurd_run_warnings(scenario, sets) -> list:
+    """Warnings for a run that would take an absurd number of steps or write an absurd amount of data."""
+    from .. import limits
+    from ..scenario.load import load_scenario
+
+    try:
+        sc, data = load_scenario(scenario, sets)
+    except Exception:  # noqa: BLE001 - validate has already reported what it found
+        return []
+    n = None
+    try:
+        from ..scenario.build import build_from_file
+
+        n = getattr(build_from_file(scenario, sets, compile=False), "n_particles", None)
+    except Exception:  # noqa: BLE001
+        n = None
+    out = []
+    run, o = sc.run, sc.output
+    integ = data.get("integrator") if isinstance(data, dict) else None
+    ts = integ.get("dt") if isinstance(integ, dict) else None
+    fixed = ts.get("fixed") if isinstance(ts, dict) else None
+    steps = None
+    if isinstance(fixed, (int, float)) and fixed > 0:
+        steps = run.end_time / float(fixed)
+    if run.max_steps is not None:
+        steps = min(steps, run.max_steps) if steps is not None else run.max_steps
+    if steps is not None and steps > limits.WARN_STEPS:
+        out.append(f"the run would take about {steps:.3g} steps (run.end_time / integrator.dt.fixed), more than "
+                   f"{limits.WARN_STEPS:.0e}; check run.end_time and the time step")
+    frames = None
+    if o.every is not None:
+        frames = run.end_time / o.every
+    elif o.every_steps is not None and steps is not None:
+        frames = steps / o.every_steps
+    if frames is not None and n:
+        nbytes = frames * n * 8 * 4 * max(1, sc.domain.dim)
+        if nbytes > limits.WARN_OUTPUT_BYTES:
+            out.append(f"the output would hold about {frames:.3g} frames of {n} particles, roughly {nbytes / 1e9:.3g} "
+                       f"GB; check output.every / output.every_steps")
+    return out
 
 
 @app.command()
@@ -173,7 +227,10 @@ def analyze(
     import sphframe.analysis.accessor  # noqa: F401  (registers ds.sph)
 
     sub = ds.isel(time=slice(None, None, every))
-    ts = sub.sph.time_series()
+    try:
+        ts = sub.sph.time_series()
+    except (ZeroDivisionError, ValueError, FloatingPointError, IndexError) as exc:
+        _fail(ScenarioError(f"cannot analyse '{run_file}' ({type(exc).__name__}: {exc}); is it a complete run?"))
     cols = ["kinetic_energy", "total_energy", "angular_momentum", "radius_equivalent", "radius_profile",
             "central_density", "central_pressure", "mean_temperature", "clustering_index", "n_clusters"]
     cols = [c for c in cols if np.isfinite(ts[c].values).any()]
@@ -201,7 +258,8 @@ def analyze(
         typer.echo(f"{float(ts['time'][k]):10.4g} " + " ".join(f"{float(ts[c][k]):11.5g}" for c in cols))
     if "total_energy" in cols:
         e = ts["total_energy"].values
-        typer.echo(f"relative total-energy drift: {(e[-1] - e[0]) / abs(e[0]):.3e}")
+        if e.size and e[0] != 0:
+            typer.echo(f"relative total-energy drift: {(e[-1] - e[0]) / abs(e[0]):.3e}")
     if output:
         ts.to_netcdf(output)
         typer.echo(f"time series written to {output}")
@@ -220,13 +278,23 @@ def plot(
     from ..analysis.plot import particles
 
     t = ds["time"].values
-    if sequence:
+    if sequence is not None:
+        from ..limits import check_panels
+
+        try:
+            check_panels(sequence)
+        except ScenarioError as exc:
+            _fail(exc)
         sel = list(np.linspace(t[0], t[-1], sequence))
     elif times:
         try:
             sel = [float(s) for s in times.split(",")]
         except ValueError:
             _fail(ScenarioError(f"--times must be comma-separated numbers, got '{times}'"))
+        from ..limits import MAX_PANELS
+
+        if len(sel) > MAX_PANELS:
+            _fail(ScenarioError(f"--times gives {len(sel)} panels; at most {MAX_PANELS} are allowed", path="--times"))
     else:
         sel = [t[-1]]
     if field not in ds:
@@ -321,8 +389,11 @@ def study(
     plot_file: Optional[str] = typer.Option(None, "--plot", help="PNG: error against wall time, Pareto front marked"),
     max_steps: Optional[int] = typer.Option(None, "--max-steps", min=0, help="stop every case after this many steps"),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="no line per finished case"),
+    max_cases: Optional[int] = typer.Option(None, "--max-cases", min=1, help="allow more cases than the default "
+                                            "cap (10000)"),
 ):
     """Run every combination of the varied values; record error, wall time and throughput (netCDF, table, plot)."""
+    from .. import limits
     from .. import study as st
 
     if no_dask and scheduler:
@@ -339,6 +410,9 @@ def study(
 
     try:
         varies = [st.parse_vary(v) for v in vary]
+        limits.check_study(limits.count_cases([len(v.values) for v in varies], repeat), repeat, workers, max_cases)
+        if scheduler:
+            limits.probe_dask_scheduler(scheduler)
         if metric is not None:
             st.metric_for({}, metric)
         if output is None:
@@ -366,17 +440,13 @@ def study(
 
 
 def _open_run(path):
-    import xarray as xr
+    """The run's complete frames (a record cut by a kill or still being written is left out)."""
+    from ..output.reader import open_run
 
-    if not os.path.exists(path):
-        _fail(ScenarioError(f"the file '{path}' does not exist"))
     try:
-        ds = xr.open_dataset(path)
-    except Exception as exc:
-        _fail(ScenarioError(f"cannot read '{path}' as a netCDF file ({type(exc).__name__}: {exc})"))
-    if "x" not in ds or "particle" not in ds.dims:
-        _fail(ScenarioError(f"'{path}' is not a sphframe run (no particle positions)"))
-    return ds
+        return open_run(path)
+    except ScenarioError as exc:
+        _fail(exc)
 
 
 def _register_plugin_commands():
@@ -407,10 +477,16 @@ def _plugin_warnings_as_lines():
 
 
 def main():
-    _plugin_warnings_as_lines()
-    _register_plugin_commands()
+    from ..interrupt import MESSAGE, Interrupted, protect
+
     try:
+        protect()  # SIGINT / SIGTERM from here on: a clean stop, one line, exit 130 / 143
+        _plugin_warnings_as_lines()
+        _register_plugin_commands()
         app()
+    except Interrupted as exc:
+        typer.echo(MESSAGE, err=True)
+        sys.exit(exc.exit_code)
     except KeyboardInterrupt:
-        typer.echo("interrupted; every finished frame is in the output file", err=True)
+        typer.echo(MESSAGE, err=True)
         sys.exit(130)

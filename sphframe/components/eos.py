@@ -34,6 +34,10 @@ class EquationOfState(Operation):
     def constants(self) -> tuple:  # pragma: no cover - contract
         raise NotImplementedError
 
+    def density_limit(self) -> float | None:
+        """The density the EOS cannot reach (the blow-up guard stops a run at it), or None if it has none."""
+        return None
+
     # NumPy conveniences -----------------------------------------------------------------
     def p_of(self, rho, U=None):
         return _vec(type(self).pressure, rho, U, self.constants())

@@ -8,12 +8,33 @@ left unreadable by a kill during a write.)  Dimensions are ``time``, ``particle`
 ``spatial2`` (tensors); every variable has ``units`` and ``long_name``; global attributes hold the
 resolved scenario as YAML, the versions of sphframe and of every plugin used, the compiled
 operations and the run statistics.
+
+Safety (docs/stability.md):
+
+* **Atomic frames.** Each record has an ``int8`` variable ``frame_complete``, set to 1 and synced
+  only after every other variable of the frame is written and synced.  A record cut by a kill, or
+  one still being written, has 0 or the fill value there; :func:`sphframe.output.reader.open_run`,
+  ``analyze``, ``plot`` and ``--restart`` ignore it.
+* **Header reserve.** In the classic format a header that grows (a longer ``status``, the run
+  statistics, a ``history`` entry) would move every record on disk; a kill or a full disk during
+  that move would corrupt the file.  So the header is created with a spare attribute ``_reserved``
+  (16 KiB of blanks) that is shrunk, never grown, to make room: attribute updates rewrite the
+  header in place.
+* **Write errors** (ENOSPC, EFBIG, EIO) raise :class:`OutputError` (exit 3) after the broken
+  handle is dropped (closing a netCDF handle twice after a failed flush segfaults) and the status
+  ``failed: ...`` is written through a fresh handle; every finished frame stays readable.
+* The writer's host, PID and start time are in the attributes ``writer_host``, ``writer_pid`` and
+  ``writer_since``; ``history`` (CF) gets one line per run or restart: ISO time and command.
 """
 from __future__ import annotations
 
+import datetime as _dt
+import gc
 import json
 import os
 import platform
+import shlex
+import sys
 
 import netCDF4
 import numba
@@ -21,10 +42,59 @@ import numpy as np
 import yaml
 
 from .. import __version__
-from ..errors import ScenarioError
+from ..errors import ScenarioError, SphframeError
 from ..fields import units_string
 
 FORMAT = "NETCDF3_64BIT_OFFSET"
+#: bytes of spare header space kept in the attribute ``_reserved`` (see the module docstring)
+RESERVE = 16384
+#: fixed width of the ``status`` attribute's reserved room
+STATUS_MAX = 400
+
+
+class OutputError(SphframeError):
+    """Writing the output failed (disk full, file too large, I/O error): exit 3."""
+
+    exit_code = 3
+
+
+def now_iso() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def command_line() -> str:
+    argv = list(sys.argv)
+    if argv:
+        argv[0] = os.path.basename(argv[0])
+    return " ".join(shlex.quote(a) for a in argv)[:2000]
+
+
+def _attr_bytes(v) -> int:
+    if isinstance(v, str):
+        return len(v.encode()) + 4
+    return int(np.asarray(v).nbytes) + 4
+
+
+def set_attrs(ds, updates: dict) -> None:
+    """Set global attributes, taking the room they need from ``_reserved`` so the header never moves."""
+    names = ds.ncattrs()
+    reserve = len(ds.getncattr("_reserved")) if "_reserved" in names else 0
+    grow = 0
+    for k, v in updates.items():
+        old = _attr_bytes(ds.getncattr(k)) if k in names else len(k) + 16
+        grow += max(0, _attr_bytes(v) - old) + 8
+    if reserve:
+        ds.delncattr("_reserved")  # the header shrinks: nothing moves
+    for k, v in updates.items():
+        ds.setncattr(k, v)
+    left = reserve - grow - 512
+    if reserve and left > 0:
+        ds.setncattr("_reserved", " " * left)
+
+
+def append_history(ds, line: str) -> str:
+    old = ds.getncattr("history") if "history" in ds.ncattrs() else ""
+    return (old + "\n" if old else "") + _ascii(line)
 
 
 def _ascii(s: str) -> str:
@@ -32,11 +102,17 @@ def _ascii(s: str) -> str:
 
 
 class FrameWriter:
-    def __init__(self, path: str, sim, fields=None, restart_from: str | None = None, frame: int | None = None):
+    def __init__(self, path: str, sim, fields=None, restart_from: str | None = None, frame: int | None = None,
+                 history: str | None = None):
         self.path = str(path)
         self.fields = list(fields if fields is not None else sim.output_fields)
         self.frames = 0
         self.last_step = None
+        self.ds = None
+        self.broken = None
+        self.marker = True
+        self.restarted = False
+        self._history = history
         self.static = [f for f in self.fields if f in ("m", "tag")]
         self.dynamic = [f for f in self.fields if f not in self.static]
         d = os.path.dirname(os.path.abspath(self.path))
@@ -45,19 +121,39 @@ class FrameWriter:
         if not os.access(d, os.W_OK):
             raise ScenarioError(f"the output folder '{d}' is not writable", path="output.path")
         if restart_from is not None and os.path.abspath(restart_from) == os.path.abspath(self.path):
-            self.ds = netCDF4.Dataset(self.path, "a")
+            try:
+                self.ds = netCDF4.Dataset(self.path, "a")
+            except OSError as exc:
+                raise ScenarioError(f"cannot open '{self.path}' to append ({exc})", path="--restart") from None
+            ds = self.ds
+            self.restarted = True
             # continue after the restored frame (a partial record after it is overwritten)
-            self.frames = (frame + 1) if frame is not None else len(self.ds.dimensions["time"])
-            self.last_step = int(self.ds["step"][self.frames - 1]) if self.frames else None
-            self.ds.status = "running (restarted)"
-            self.ds.sync()
+            self.frames = (frame + 1) if frame is not None else len(ds.dimensions["time"])
+            self.last_step = int(ds["step"][self.frames - 1]) if self.frames else None
+            self.marker = "frame_complete" in ds.variables
+            self._guard(self._invalidate_after, self.frames)
+            upd = {"status": "running (restarted)", **self._writer_attrs()}
+            if history:
+                upd["history"] = append_history(ds, history)
+            self._guard(set_attrs, ds, upd)
+            self._guard(ds.sync)
             return
         tmp = self.path
         try:
             self.ds = netCDF4.Dataset(tmp, "w", format=FORMAT)
         except OSError as exc:
             raise ScenarioError(f"cannot create the output file '{self.path}' ({exc})", path="output.path") from None
-        self._define(sim)
+        self._guard(self._define, sim)
+
+    @staticmethod
+    def _writer_attrs() -> dict:
+        return {"writer_host": _ascii(platform.node()), "writer_pid": np.int32(os.getpid()), "writer_since": now_iso()}
+
+    def _invalidate_after(self, k):
+        if self.marker:
+            n = len(self.ds.dimensions["time"])
+            if n > k:
+                self.ds["frame_complete"][k:n] = np.zeros(n - k, np.int8)
 
     def _define(self, sim):
         ds = self.ds
@@ -120,32 +216,115 @@ class FrameWriter:
         ds.n_particles = sim.n
         ds.smoothing_length = sim.kernel.h
         ds.evolved = ",".join(f"{s}:{r}" for s, r in sim.evolved)
+        fc = ds.createVariable("frame_complete", "i1", ("time",))
+        fc.units, fc.long_name = "1", "1 once every variable of the frame is written (readers skip other records)"
+        from .restart import physics_record
+
+        rec, digest = physics_record(sim)
+        ds.scenario_physics = _ascii(rec)
+        ds.scenario_physics_sha256 = digest
+        for k, v in self._writer_attrs().items():
+            setattr(ds, k, v)
+        ds.history = _ascii(self._history or f"{now_iso()}: created by {command_line()}")
         ds.status = "running"
+        ds._reserved = " " * RESERVE
         ds.sync()
 
-    def write_frame(self, sim) -> None:
-        k = self.frames
+    def _guard(self, fn, *args):
+        """Run a netCDF operation; a write error drops the handle, marks the file failed, raises OutputError."""
+        if self.broken is not None:
+            raise OutputError(self.broken)
+        try:
+            return fn(*args)
+        except (OSError, RuntimeError) as exc:
+            err = exc
+        # outside the except block, with the traceback and the arguments dropped: no frame may keep the
+        # failed handle alive while _abandon reopens the file
+        err.__traceback__ = None
+        del fn, args
+        self._abandon(err)
+        raise OutputError(self.broken) from None
+
+    def _abandon(self, exc) -> None:
+        reason = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
+        good = self.frames
+        self.broken = (f"writing '{self.path}' failed ({reason}) after {good} complete frame"
+                       f"{'s' if good != 1 else ''}; the run stopped. Every finished frame is readable; free space "
+                       f"(or raise the file-size limit) and continue with --restart {self.path}")
+        # never close a handle whose flush failed (a second close segfaults): dropping the last reference
+        # lets netCDF4 close it once, ignoring the error; then a fresh handle records the status in place
+        self.ds = None
+        gc.collect()
+        try:
+            with netCDF4.Dataset(self.path, "a") as d:
+                set_attrs(d, {"status": _ascii(f"failed: write error ({reason})")[:STATUS_MAX]})
+        except Exception:
+            pass
+
+    def _write(self, sim, k) -> None:
         ds = self.ds
         for f in self.dynamic:
             ds[f][k] = sim.fields[f]
         ds["step"][k] = sim.step
         ds["dt"][k] = sim.dt if sim.dt is not None else np.nan
-        ds["time"][k] = sim.time  # written last: the record counts once time is there
+        ds["time"][k] = sim.time
         ds.sync()
+        if self.marker:  # the frame counts once every variable is on disk
+            ds["frame_complete"][k] = 1
+            ds.sync()
+
+    def write_frame(self, sim) -> None:
+        k = self.frames
+        self._guard(self._write, sim, k)
         self.frames += 1
         self.last_step = sim.step
 
-    def finish(self, sim, status: str) -> None:
+    def _stats(self, sim) -> dict:
+        new = sim.stats.as_attrs(sim.n)
+        if not self.restarted:
+            return new
+        # a restart adds its segment to the run's totals instead of replacing them
         ds = self.ds
-        for k, v in sim.stats.as_attrs(sim.n).items():
-            setattr(ds, k, v)
-        ds.status = _ascii(status)
-        ds.sync()
-        ds.close()
+        out = {}
+        for k in ("run_steps", "run_evaluations", "run_wall_time_s", "run_loop_time_s", "run_pair_interactions"):
+            old = ds.getncattr(k) if k in ds.ncattrs() else 0
+            try:
+                out[k] = type(new[k])(np.asarray(old).item() + new[k])
+            except (TypeError, ValueError):
+                out[k] = new[k]
+        wt = max(float(out["run_loop_time_s"]), 1e-300)
+        out["run_pair_interactions_per_s"] = float(out["run_pair_interactions"] / wt) if out["run_loop_time_s"] else 0.0
+        out["run_particle_steps_per_s"] = float(sim.n * out["run_steps"] / wt) if out["run_loop_time_s"] else 0.0
+        return out
 
-    def close(self):
+    def finish(self, sim, status: str) -> None:
+        if self.broken is not None or self.ds is None:
+            return
+        upd = dict(self._stats(sim))
+        upd["status"] = _ascii(status)[:STATUS_MAX]
+        if self.restarted:
+            st = sim.stats
+            upd["history"] = append_history(self.ds, f"{now_iso()}: restart segment ended ({_ascii(status)[:200]}): "
+                                                     f"{st.steps} steps, {st.wall_time:.3f} s")
+        self._guard(set_attrs, self.ds, upd)
+        self._guard(self.ds.sync)
+        ds, self.ds = self.ds, None
+        self._guard(ds.close)
+
+    def close(self, status: str | None = None):
+        """Close (with ``status``, e.g. 'interrupted', recorded first); never raises."""
+        if self.ds is None:
+            return
         try:
-            self.ds.close()
+            if status is not None and self.broken is None:
+                set_attrs(self.ds, {"status": _ascii(status)[:STATUS_MAX]})
+            self.ds.sync()
+        except Exception as exc:
+            self._abandon(exc)
+            return
+        ds, self.ds = self.ds, None
+        try:
+            ds.close()
         except Exception:
             pass
 

@@ -20,6 +20,7 @@ from pydantic import ValidationError
 from ..components.base import BuildContext
 from ..compile import codegen
 from ..compile.schedule import ScheduleError, schedule
+from ..limits import check_particle_budget
 from ..errors import ScenarioError, format_path
 from ..fields import ALWAYS, CORE_FIELDS
 from ..registry import default_registry
@@ -102,6 +103,7 @@ def build_simulation(scenario, resolved=None, registry=None, source=None, compil
         if len(parts[-1]["x"]) == 0:
             raise ScenarioError(f"initial condition '{ic.name}' made no particles",
                                 path=f"particles[{k}].initial_condition", source=source)
+        check_particle_budget(sum(len(q["x"]) for q in parts), dim, path=f"particles[{k}]", source=source)
     spacings = [s for s in (ic.spacing() for ic in ics) if s]
     ctx.dp = float(min(spacings)) if spacings else None
     group_names = [g.group for g in scenario.particles]

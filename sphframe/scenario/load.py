@@ -1,13 +1,14 @@
 """Read scenario files: safe YAML, ``extends:`` inheritance, dotted overrides, validation.
 
 YAML is read with a safe loader (no Python objects, so a scenario can never execute code) that
-also refuses files over 10 MB, documents using more than 1000 aliases, documents whose aliases
+also refuses files over 4 MiB and anything but a regular file (a FIFO, a device), documents using more than 1000 aliases, documents whose aliases
 would expand them by more than 100000 nodes and recursive aliases (so an "alias bomb" such as
 "billion laughs", which needs only a few dozen aliases, cannot hang the loader or the validation),
 and a key given twice in one mapping (which YAML would otherwise resolve silently to the last).
 ``extends: base.yaml`` (a path relative to the file, or a list of paths) merges the base first:
 mappings merge key by key, everything else is replaced.  A cycle of ``extends`` is an error
-naming the chain.
+naming the chain.  An ``extends`` graph may read at most ``limits.MAX_EXTENDS_FILES`` distinct files;
+each is read and merged once (a diamond of bases is not re-read along every path).
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ from pydantic import BaseModel, ValidationError
 from ..errors import ScenarioError, format_path
 from .schema import SCHEMA_VERSION, Scenario
 
-MAX_BYTES = 10 * 1024 * 1024
+MAX_BYTES = 4 * 1024 * 1024  # = limits.MAX_SCENARIO_BYTES
 MAX_ALIASES = 1000
 #: how many nodes the aliases of one document may add when expanded
 MAX_ALIAS_EXPANSION = 100_000
@@ -106,19 +107,9 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
 
 
 def read_file(path: str) -> dict:
-    try:
-        size = os.path.getsize(path)
-    except OSError as exc:
-        raise ScenarioError(f"cannot read the scenario file ({exc.strerror or exc})", source=str(path)) from None
-    if os.path.isdir(path):
-        raise ScenarioError("is a directory, not a scenario file", source=str(path))
-    if size > MAX_BYTES:
-        raise ScenarioError(f"the file is {size} bytes; scenario files are limited to {MAX_BYTES}", source=str(path))
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise ScenarioError(f"cannot read the scenario file ({exc.strerror or exc})", source=str(path)) from None
+    from ..limits import read_bounded
+
+    raw = read_bounded(path, MAX_BYTES)  # regular files only, at most MAX_BYTES, never blocks
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -143,27 +134,48 @@ def merge(base: Any, over: Any) -> Any:
     return copy.deepcopy(over)
 
 
-def resolve(path: str, _chain: tuple = ()) -> dict:
-    """Read ``path`` and everything it extends, merged."""
+def resolve(path: str, _chain: tuple = (), _memo: dict | None = None) -> dict:
+    """Read ``path`` and everything it extends, merged (each file read and resolved once)."""
+    from ..limits import MAX_EXTENDS_FILES
+
     real = os.path.realpath(path)
     if real in _chain:
         names = " -> ".join(os.path.basename(p) for p in _chain + (real,))
         raise ScenarioError(f"'extends' forms a cycle: {names}", path="extends", source=str(path))
+    memo = {} if _memo is None else _memo
+    if real in memo:
+        return copy.deepcopy(memo[real])
+    if len(memo) >= MAX_EXTENDS_FILES:
+        raise ScenarioError(f"the 'extends' graph reads more than {MAX_EXTENDS_FILES} files; refusing it",
+                            path="extends", source=str(path))
     data = read_file(path)
     ext = data.pop("extends", None)
     if ext is None:
-        return data
+        memo[real] = data
+        return copy.deepcopy(data)
     bases = [ext] if isinstance(ext, str) else ext
     if not isinstance(bases, list) or not all(isinstance(b, str) for b in bases):
         raise ScenarioError("must be a file path or a list of file paths", path="extends", source=str(path))
+    if len(bases) > MAX_EXTENDS_FILES:
+        raise ScenarioError(f"lists {len(bases)} files; at most {MAX_EXTENDS_FILES} are allowed", path="extends",
+                            source=str(path))
     merged: dict = {}
     for b in bases:
         bpath = b if os.path.isabs(b) else os.path.join(os.path.dirname(os.path.abspath(path)), b)
         if not os.path.exists(bpath):
             raise ScenarioError(f"the base scenario '{b}' does not exist (looked for {bpath})", path="extends",
                                 source=str(path))
-        merged = merge(merged, resolve(bpath, _chain + (real,)))
-    return merge(merged, data)
+        merged = merge(merged, resolve(bpath, _chain + (real,), memo))
+    out = merge(merged, data)
+    memo[real] = out
+    return copy.deepcopy(out)
+
+
+def scenario_files(path: str) -> list[str]:
+    """Real paths of every file the scenario at ``path`` reads (itself and its ``extends`` graph)."""
+    memo: dict = {}
+    resolve(path, (), memo)
+    return list(memo)
 
 
 def apply_override(data: dict, assignment: str) -> None:
@@ -175,6 +187,10 @@ def apply_override(data: dict, assignment: str) -> None:
                             path="--set")
     key, _, text = assignment.partition("=")
     parts = [p for p in key.strip().split(".")]
+    if parts and parts[0] == "extends":
+        raise ScenarioError("'extends' is read from the scenario file before any override applies, so it cannot "
+                            "be set with --set; write a small scenario file with 'extends: [...]' instead",
+                            path="--set")
     if not key.strip() or any(p == "" for p in parts):
         raise ScenarioError(f"override key '{key}' is not a dotted path such as kernel.name", path="--set")
     value = parse_yaml(text, f"--set {key}")

@@ -74,6 +74,9 @@ class Run(_Strict):
     speed_limit: float | None = Field(
         None, ge=0, description="blow-up guard: stop if a particle moves faster than this (default: 100 x the larger of "
         "the initial maximum sound speed and speed; 0 turns the check off)", json_schema_extra={"units": "length time-1"})
+    max_energy_drift: float | None = Field(
+        None, gt=0, description="blow-up guard: stop if the total energy sum m (v^2/2 + U) drifts by more than this "
+        "fraction of its initial value (off by default; only meaningful where that energy is conserved)")
     neighbour_skin: float = Field(
         0.15, ge=0, le=1, description="Verlet skin as a fraction of the cut-off: neighbour lists are built with "
         "cutoff*(1+skin) and reused until a particle has moved half the skin (0: rebuild every evaluation)")

@@ -18,7 +18,7 @@ def test_fixed_step_above_the_stable_limit_is_caught(tg_small, tmp_path):
     assert "Traceback" not in err
     assert "step" in err and "t = " in err and "particle" in err
     assert any(q in err for q in ("non-finite x", "non-finite v", "non-finite rho", "non-positive density",
-                                  "speed limit", "collapsed"))
+                                  "speed limit", "velocity scale", "collapsed"))
     ds = xr.open_dataset(out)
     assert ds.attrs["status"].startswith("failed")
     last = ds.isel(time=-1)

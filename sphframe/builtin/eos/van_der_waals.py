@@ -134,6 +134,10 @@ class VanDerWaals(EquationOfState):
         cv = p.c_v if p.c_v is not None else p.k_B
         return (float(p.a), float(p.b), float(p.k_B), float(cv), float(p.floor))
 
+    def density_limit(self) -> float:
+        """1/b: the excluded volume fills space and the repulsive pressure diverges."""
+        return 1.0 / float(self.params.b)
+
     def __init__(self, params=None, context=None):
         super().__init__(params, context)
         if self.params.cohesion == "long_range":
