@@ -1,0 +1,69 @@
+"""SIGINT and SIGTERM at any moment: the documented line, exit 130 / 143, no traceback, and never a
+partial frame shown to a reader (issue 15, item 6)."""
+import signal
+import subprocess
+import sys
+import time
+
+import netCDF4
+import numpy as np
+import pytest
+
+from faultkit import RUN_SETS, sph
+from sphframe.output.reader import open_run
+
+LINE = "interrupted; every finished frame is in the output file"
+
+
+@pytest.mark.parametrize("sig,code,delay", [(signal.SIGINT, 130, 0.3), (signal.SIGINT, 130, 1.5),
+                                            (signal.SIGTERM, 143, 0.8)])
+def test_a_signal_during_start_up(scene, tmp_path, sig, code, delay):
+    out = tmp_path / "run.nc"
+    p = subprocess.Popen([sys.executable, "-m", "sphframe.cli", "run", str(scene), "-o", str(out), "-q", *RUN_SETS],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)  # somewhere in start-up: imports, plugins, the build (any moment must do)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=120)
+    if p.returncode == 0:
+        pytest.skip("the run finished before the signal arrived")
+    assert p.returncode == code, err
+    assert LINE in err and "Traceback" not in err, err
+
+
+_MID_FRAME = """
+import os, signal, sys
+from sphframe.output import writer as w
+orig = w.FrameWriter._write
+def _write(self, sim, k):
+    if k == 2:  # half a frame: the first variable of record 2 is on disk, the rest and the marker are not
+        f = self.dynamic[0]
+        self.ds[f][k] = sim.fields[f]
+        self.ds.sync()
+        os.kill(os.getpid(), signal.{sig})
+        sum(range(1000))  # the handler runs here
+    orig(self, sim, k)
+w.FrameWriter._write = _write
+from sphframe.cli import main
+sys.argv[0] = "sphframe"
+main()
+"""
+
+
+@pytest.mark.parametrize("sig,code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_mid_frame_leaves_no_visible_partial_frame_and_restarts_exactly(scene, tmp_path, base_run, sig,
+                                                                                  code):
+    out = tmp_path / "run.nc"
+    r = subprocess.run([sys.executable, "-c", _MID_FRAME.format(sig=sig), "run", str(scene), "-o", str(out), "-q",
+                        *RUN_SETS], capture_output=True, text=True, timeout=300)
+    assert r.returncode == code, r.stderr
+    assert LINE in r.stderr and "Traceback" not in r.stderr
+    with netCDF4.Dataset(out) as d:
+        assert len(d.dimensions["time"]) == 3 and d.status.startswith("interrupted")
+    ds = open_run(out)
+    assert ds.sizes["time"] == 2  # the partial record 2 is not shown
+    ds.close()
+    r = sph("run", scene, "--restart", out, "-q", *RUN_SETS)
+    assert r.returncode == 0, r.stderr
+    with netCDF4.Dataset(out) as a, netCDF4.Dataset(base_run) as b:
+        for f in ("time", "x", "v", "rho"):
+            np.testing.assert_array_equal(a[f][:], b[f][:], err_msg=f)
