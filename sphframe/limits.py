@@ -182,3 +182,15 @@ def probe_dask_scheduler(address: str, timeout: float | None = None) -> None:
     except Exception as exc:  # noqa: BLE001 - any failure to talk to it is the same user-facing problem
         raise ScenarioError(f"cannot connect to the Dask scheduler '{address}' ({type(exc).__name__}: {exc})",
                             path="--scheduler") from None
+
+
+def numeric_message(exc: BaseException) -> str:
+    """A readable sentence for an arithmetic failure while building (not "(34, 'Numerical result out of range')")."""
+    if isinstance(exc, OverflowError):
+        return ("its parameters overflow floating point (a value beyond 1.8e308 arises, e.g. from a huge kernel.h or "
+                "smoothing length, or a tiny spacing); check the magnitudes of the scene's lengths and parameters")
+    if isinstance(exc, ZeroDivisionError):
+        return "its parameters give a division by zero; check for a zero length, mass or coefficient"
+    if isinstance(exc, MemoryError):
+        return "its parameters need more memory than there is; check the sizes and spacings"
+    return str(exc) or type(exc).__name__

@@ -140,8 +140,12 @@ def _absurd_run_warnings(scenario, sets) -> list:
     ts = integ.get("dt") if isinstance(integ, dict) else None
     fixed = ts.get("fixed") if isinstance(ts, dict) else None
     steps = None
-    if isinstance(fixed, (int, float)) and fixed > 0:
-        steps = run.end_time / float(fixed)
+    try:
+        fixed = float(fixed) if fixed is not None else None  # YAML reads 1e-16 (no dot) as a string
+    except (TypeError, ValueError):
+        fixed = None
+    if fixed is not None and fixed > 0:
+        steps = run.end_time / fixed
     if run.max_steps is not None:
         steps = min(steps, run.max_steps) if steps is not None else run.max_steps
     if steps is not None and steps > limits.WARN_STEPS:

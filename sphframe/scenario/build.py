@@ -20,7 +20,7 @@ from pydantic import ValidationError
 from ..components.base import BuildContext
 from ..compile import codegen
 from ..compile.schedule import ScheduleError, schedule
-from ..limits import check_particle_budget
+from ..limits import check_particle_budget, numeric_message
 from ..errors import ScenarioError, format_path
 from ..fields import ALWAYS, CORE_FIELDS
 from ..registry import default_registry
@@ -51,7 +51,8 @@ def _make(registry, kind, spec, path, context, source):
     try:
         return cls(p, context)
     except _NUMERIC as exc:
-        raise ScenarioError(f"{kind.replace('_', ' ')} '{cls.name}': {exc}", path=path, source=source) from None
+        raise ScenarioError(f"{kind.replace('_', ' ')} '{cls.name}': {numeric_message(exc)}", path=path,
+                            source=source) from None
 
 
 def build_from_file(path, overrides=(), registry=None, compile=True):
@@ -151,7 +152,7 @@ def build_simulation(scenario, resolved=None, registry=None, source=None, compil
             if not all(isinstance(v, (int, float)) and np.isfinite(v) for v in c.constants):
                 raise ValueError(f"its parameters give unusable constants {c.constants}")
         except _NUMERIC as exc:
-            raise ScenarioError(f"{op.kind.replace('_', ' ')} '{op.name}': {exc}", path=paths[id(op)],
+            raise ScenarioError(f"{op.kind.replace('_', ' ')} '{op.name}': {numeric_message(exc)}", path=paths[id(op)],
                                 source=source) from None
     host_ops = [op for op in ops if not op.compiled().functions()]
 

@@ -145,9 +145,11 @@ def resolve(path: str, _chain: tuple = (), _memo: dict | None = None) -> dict:
     memo = {} if _memo is None else _memo
     if real in memo:
         return copy.deepcopy(memo[real])
-    if len(memo) >= MAX_EXTENDS_FILES:
+    read = memo.setdefault(None, [0])  # files read so far (memo[None]: the counter)
+    if read[0] >= MAX_EXTENDS_FILES:
         raise ScenarioError(f"the 'extends' graph reads more than {MAX_EXTENDS_FILES} files; refusing it",
                             path="extends", source=str(path))
+    read[0] += 1
     data = read_file(path)
     ext = data.pop("extends", None)
     if ext is None:
@@ -175,7 +177,7 @@ def scenario_files(path: str) -> list[str]:
     """Real paths of every file the scenario at ``path`` reads (itself and its ``extends`` graph)."""
     memo: dict = {}
     resolve(path, (), memo)
-    return list(memo)
+    return [k for k in memo if k is not None]
 
 
 def apply_override(data: dict, assignment: str) -> None:
