@@ -128,8 +128,10 @@ def check_particle_budget(n: int, dim: int, path: str = "particles", source: str
 
 
 def check_study(n_cases: int, repeat: int, workers: int | None, max_cases: int | None) -> None:
-    if not 1 <= repeat <= MAX_REPEAT:
-        raise ScenarioError(f"--repeat must be between 1 and {MAX_REPEAT}, got {repeat}", path="--repeat")
+    if repeat < 1:
+        raise ScenarioError(f"--repeat must be at least 1, got {repeat}", path="--repeat")
+    if repeat > MAX_REPEAT:
+        raise ScenarioError(f"--repeat must be at most {MAX_REPEAT}, got {repeat}", path="--repeat")
     cores = os.cpu_count() or 1
     if workers is not None and not 1 <= workers <= cores:
         raise ScenarioError(f"--workers must be between 1 and {cores} (the cores of this machine), got {workers}",

@@ -8,10 +8,11 @@ Order of a run (docs/stability.md, "Output safety"):
    output) by device and inode: an output that is an input is always refused;
 3. the output's lock (:mod:`sphframe.output.lock`) is taken for the run's whole life: a second
    writer is refused naming the holder;
-4. an existing output is refused unless ``overwrite`` (or it is the restart file itself);
-5. a restart is validated (:func:`sphframe.output.restart.inspect`) before the scene is built, a
+4. a restart is validated (:func:`sphframe.output.restart.inspect`) before the scene is built, a
    finished run is left as it is, and the file's history records the restart;
-6. build, run, write; on an interrupt the file is closed with status ``interrupted``.
+5. build (a mistake in the scenario is reported before anything about the output);
+6. an existing output is refused unless ``overwrite`` (or it is the restart file itself);
+7. run, write; on an interrupt the file is closed with status ``interrupted``.
 """
 from __future__ import annotations
 
@@ -80,7 +81,7 @@ def scene_inputs(path, resolved) -> list[tuple[str, str]]:
     string of the resolved scenario (outside ``output``) that names an existing file."""
     from .scenario.load import scenario_files
 
-    out = [(str(path), "the scenario file")]
+    out = [(str(path), "the scenario file itself")]
     try:
         out += [(f, "a file the scenario extends") for f in scenario_files(path)]
     except ScenarioError:
@@ -139,10 +140,6 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
             if h is not None:
                 raise ScenarioError(f"the restart file '{restart}' is still being written ({describe_holder(h)}); "
                                     f"wait for that run to end or stop it first", path="--restart")
-        if not append and os.path.exists(out) and not overwrite:
-            raise ScenarioError(f"the output file '{out}' already exists; sphframe never overwrites a file "
-                                f"unasked. Give --overwrite to replace it, --restart {out} to continue it, or "
-                                f"another -o", path=where)
         history = None
         info = None
         if restart is not None:
@@ -167,6 +164,11 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
         from .scenario.build import build_simulation
 
         sim = build_simulation(scenario, resolved, source=str(path))
+        # after the build, so that a mistake in the scenario is reported first (the lock is already held)
+        if not append and os.path.exists(out) and not overwrite:
+            raise ScenarioError(f"the output file '{out}' already exists; sphframe never overwrites a file "
+                                f"unasked. Give --overwrite to replace it, --restart {out} to continue it, or "
+                                f"another -o", path=where)
         if threads is not None:
             sim.scenario.run.threads = threads
         else:

@@ -62,7 +62,7 @@ class OutputLock:
     def acquire(self) -> "OutputLock":
         d = os.path.dirname(os.path.abspath(self.path))
         if not os.path.isdir(d):
-            raise ScenarioError(f"the output folder '{d}' does not exist", path=self.where)
+            raise ScenarioError(f"the output folder '{d}' does not exist (output.path, or -o)", path=self.where)
         for _ in range(20):
             try:
                 fd = os.open(self.lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)

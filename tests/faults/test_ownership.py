@@ -62,7 +62,7 @@ def test_an_output_that_is_an_input_is_always_refused(scene, run_copy, tmp_path)
     text = scene.read_text()
     r = sph("run", scene, "-o", tmp_path / "alias.nc", "--overwrite", "-q", *RUN_SETS)
     assert_clean(r, 2)
-    assert "scenario file" in r.stderr
+    assert "scenario file itself" in r.stderr
     assert scene.read_text() == text
     # an extends base
     child = tmp_path / "child.yaml"
