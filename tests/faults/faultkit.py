@@ -37,3 +37,21 @@ def assert_clean(r, code):
         assert r.stderr.count("error:") == 1, r.stderr
 
 
+
+
+def cli(*args, env=None, **_):
+    """``sphframe ARGS`` in this process (typer's CliRunner: no interpreter start-up, so the suite stays
+    fast); the same fields as :func:`sph`'s CompletedProcess."""
+    from types import SimpleNamespace
+
+    from typer.testing import CliRunner
+
+    from sphframe.cli.app import app
+
+    res = CliRunner().invoke(app, [str(a) for a in args], env=env, catch_exceptions=True)
+    err = res.stderr
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        import traceback
+
+        err += "Traceback (in-process)\n" + "".join(traceback.format_exception(res.exception))
+    return SimpleNamespace(returncode=res.exit_code, stdout=res.stdout, stderr=err)

@@ -7,7 +7,7 @@ import threading
 
 import pytest
 
-from faultkit import assert_clean, sph, tiny_text
+from faultkit import assert_clean, cli, sph, tiny_text
 
 
 def test_a_fifo_is_refused_as_a_scenario_and_as_an_extends_base(tmp_path):
@@ -24,16 +24,16 @@ def test_a_fifo_is_refused_as_a_scenario_and_as_an_extends_base(tmp_path):
 
 
 def test_dev_zero_and_a_huge_file_are_refused(tmp_path):
-    r = sph("validate", "/dev/zero", timeout=60)
+    r = cli("validate", "/dev/zero", timeout=60)
     assert_clean(r, 2)
     assert "device" in r.stderr
     child = tmp_path / "child.yaml"
     child.write_text("extends: /dev/zero\nname: child\n")
-    r = sph("validate", child, timeout=60)
+    r = cli("validate", child, timeout=60)
     assert_clean(r, 2)
     big = tmp_path / "big.yaml"
     big.write_text("# " + "x" * (5 * 1024 * 1024) + "\n")
-    r = sph("validate", big, timeout=60)
+    r = cli("validate", big, timeout=60)
     assert_clean(r, 2)
     assert "limited to" in r.stderr
 
@@ -42,7 +42,7 @@ def test_a_diamond_of_extends_reads_each_file_once(tmp_path):
     (tmp_path / "l30.yaml").write_text(tiny_text())
     for i in range(29, -1, -1):  # 30 files, each extending 4 copies of the next: 4^30 paths
         (tmp_path / f"l{i}.yaml").write_text(f"extends: [l{i + 1}.yaml, l{i + 1}.yaml, l{i + 1}.yaml, l{i + 1}.yaml]\n")
-    r = sph("validate", tmp_path / "l0.yaml", timeout=120)
+    r = cli("validate", tmp_path / "l0.yaml", timeout=120)
     assert_clean(r, 0)
     assert "is valid" in r.stdout
 
@@ -50,12 +50,12 @@ def test_a_diamond_of_extends_reads_each_file_once(tmp_path):
 def test_too_many_extends_are_refused(tmp_path):
     (tmp_path / "base.yaml").write_text(tiny_text())
     (tmp_path / "wide.yaml").write_text("extends: [" + ", ".join(["base.yaml"] * 2000) + "]\n")
-    r = sph("validate", tmp_path / "wide.yaml", timeout=60)
+    r = cli("validate", tmp_path / "wide.yaml", timeout=60)
     assert_clean(r, 2)
     assert "at most" in r.stderr
     for i in range(300):  # a chain of 300 distinct files
         (tmp_path / f"c{i}.yaml").write_text(f"extends: c{i + 1}.yaml\n" if i < 299 else tiny_text())
-    r = sph("validate", tmp_path / "c0.yaml", timeout=60)
+    r = cli("validate", tmp_path / "c0.yaml", timeout=60)
     assert_clean(r, 2)
     assert "more than" in r.stderr and "files" in r.stderr
 
@@ -72,7 +72,7 @@ def _three_groups(n_per_side):
 def test_the_particle_cap_is_checked_before_allocation(tmp_path):
     p = tmp_path / "three.yaml"
     p.write_text(_three_groups(12))
-    r = sph("validate", p, env={"SPHFRAME_MAX_PARTICLES": "300"}, timeout=60)
+    r = cli("validate", p, env={"SPHFRAME_MAX_PARTICLES": "300"}, timeout=60)
     assert_clean(r, 2)
     assert "particles[2]" in r.stderr and "432" in r.stderr and "cap of 300" in r.stderr
 
@@ -81,7 +81,7 @@ def test_the_particle_cap_is_checked_before_allocation(tmp_path):
 def test_three_groups_of_15_million_particles_are_refused(tmp_path):
     p = tmp_path / "three.yaml"
     p.write_text(_three_groups(3873))  # 3 x 1.5e7
-    r = sph("validate", p, timeout=600)
+    r = cli("validate", p, timeout=600)
     assert_clean(r, 2)
     assert "particles[" in r.stderr and ("GB" in r.stderr or "cap" in r.stderr)
 
@@ -90,13 +90,13 @@ def test_study_caps(scene):
     vary = []
     for key in ("run.end_time", "terms.2.nu", "kernel.h", "equation_of_state.c0", "equation_of_state.gamma"):
         vary += ["--vary", f"{key}=" + ",".join(str(1 + k) for k in range(100))]
-    r = sph("study", scene, *vary, "--no-dask", timeout=60)  # 1e10 cases
+    r = cli("study", scene, *vary, "--no-dask", timeout=60)  # 1e10 cases
     assert_clean(r, 2)
     assert "1e+10 cases" in r.stderr and "--max-cases" in r.stderr
-    r = sph("study", scene, "--vary", "run.end_time=0.01,0.02", "--repeat", "1000000000", "--no-dask", timeout=60)
+    r = cli("study", scene, "--vary", "run.end_time=0.01,0.02", "--repeat", "1000000000", "--no-dask", timeout=60)
     assert_clean(r, 2)
     assert "--repeat" in r.stderr
-    r = sph("study", scene, "--vary", "run.end_time=0.01,0.02", "--workers", "100000", timeout=60)
+    r = cli("study", scene, "--vary", "run.end_time=0.01,0.02", "--workers", "100000", timeout=60)
     assert_clean(r, 2)
     assert "--workers" in r.stderr
 
@@ -128,19 +128,19 @@ def test_a_silent_listener_as_dask_scheduler_times_out(scene):
 
 
 def test_plot_panel_cap(run_copy, tmp_path):
-    r = sph("plot", run_copy, "--sequence", "100000", "-o", tmp_path / "p.png", timeout=60)
+    r = cli("plot", run_copy, "--sequence", "100000", "-o", tmp_path / "p.png", timeout=60)
     assert_clean(r, 2)
     assert "--sequence" in r.stderr
     assert not (tmp_path / "p.png").exists()
 
 
 def test_smaller_messages(scene):
-    r = sph("validate", scene, "--set", "kernel.h=1e308", timeout=60)
+    r = cli("validate", scene, "--set", "kernel.h=1e308", timeout=60)
     assert_clean(r, 2)
     assert "Numerical result out of range" not in r.stderr and "overflow" in r.stderr
-    r = sph("validate", scene, "--set", "extends=other.yaml", timeout=60)
+    r = cli("validate", scene, "--set", "extends=other.yaml", timeout=60)
     assert_clean(r, 2)
     assert "did you mean" not in r.stderr and "cannot be set with --set" in r.stderr
-    r = sph("validate", scene, "--set", "integrator.dt={fixed: 1.0e-16}", "--set", "run.end_time=1.0", timeout=60)
+    r = cli("validate", scene, "--set", "integrator.dt={fixed: 1.0e-16}", "--set", "run.end_time=1.0", timeout=60)
     assert_clean(r, 0)
     assert "warning: the run would take about 1e+16 steps" in r.stderr

@@ -4,7 +4,7 @@ import os
 import netCDF4
 import numpy as np
 
-from faultkit import RUN_SETS, assert_clean, digest, sph
+from faultkit import RUN_SETS, assert_clean, cli, digest, sph
 from sphframe.output.reader import open_run
 
 
@@ -26,9 +26,9 @@ def test_a_file_truncated_to_half_is_refused_or_continued_never_misread(scene, r
     t_full, x_full = _frames(run_copy)
     with open(run_copy, "r+b") as fh:
         fh.truncate(os.path.getsize(run_copy) // 2)
-    r = sph("analyze", run_copy)
+    r = cli("analyze", run_copy)
     assert r.returncode in (0, 2) and "Traceback" not in r.stderr
-    r = sph("run", scene, "--restart", run_copy, "-q", *RUN_SETS)
+    r = cli("run", scene, "--restart", run_copy, "-q", *RUN_SETS)
     assert r.returncode in (0, 2) and "Traceback" not in r.stderr, r.stderr
     if r.returncode == 0:
         t, x = _frames(run_copy)
@@ -42,7 +42,7 @@ def test_a_truncated_file_restarts_from_its_last_complete_frame_inside_the_file(
     with open(run_copy, "r+b") as fh:  # cut through the middle of the second-last record
         fh.truncate(size - int(1.5 * _record_bytes(run_copy)))
     # readers see only the frames wholly inside the file, never a zero-filled record
-    r = sph("analyze", run_copy)
+    r = cli("analyze", run_copy)
     assert_clean(r, 0)
     ds = open_run(run_copy)
     kept = ds.sizes["time"]
@@ -50,7 +50,7 @@ def test_a_truncated_file_restarts_from_its_last_complete_frame_inside_the_file(
     np.testing.assert_array_equal(ds["x"].values, x_full[:kept])
     assert ds.attrs["incomplete_frames_skipped"] == len(t_full) - kept
     ds.close()
-    r = sph("run", scene, "--restart", run_copy, "-q", *RUN_SETS)
+    r = cli("run", scene, "--restart", run_copy, "-q", *RUN_SETS)
     assert_clean(r, 0)
     assert f"restarted from frame {kept - 1}" in netCDF4.Dataset(run_copy).history
     t, x = _frames(run_copy)
@@ -64,26 +64,26 @@ def test_a_foreign_netcdf_is_a_clear_error(scene, tmp_path):
         d.createDimension("time", None)
         d.createVariable("time", "f8", ("time",))[0] = 1.0
     before = digest(foreign)
-    r = sph("run", scene, "--restart", foreign, "-q", *RUN_SETS)
+    r = cli("run", scene, "--restart", foreign, "-q", *RUN_SETS)
     assert_clean(r, 2)
     assert "not a sphframe run file" in r.stderr and "'particle'" in r.stderr and "'step'" in r.stderr
     assert digest(foreign) == before
     # not netCDF at all
     junk = tmp_path / "junk.nc"
     junk.write_bytes(b"CDF\x02" + b"\x00" * 10)
-    r = sph("run", scene, "--restart", junk, "-q", *RUN_SETS)
+    r = cli("run", scene, "--restart", junk, "-q", *RUN_SETS)
     assert_clean(r, 2)
     assert junk.read_bytes() == b"CDF\x02" + b"\x00" * 10
 
 
 def test_a_file_of_other_physics_is_refused_with_the_differences(scene, run_copy):
     before = digest(run_copy)
-    r = sph("run", scene, "--restart", run_copy, "-q", *RUN_SETS, "--set", "terms.2.nu=0.02")
+    r = cli("run", scene, "--restart", run_copy, "-q", *RUN_SETS, "--set", "terms.2.nu=0.02")
     assert_clean(r, 2)
     assert "terms[2].params.nu" in r.stderr or "terms[2].nu" in r.stderr, r.stderr
     assert "--allow-changes" in r.stderr
     assert digest(run_copy) == before
-    r = sph("run", scene, "--restart", run_copy, "-q", "--set", "run.end_time=0.04", "--set", "output={every: 0.01}",
+    r = cli("run", scene, "--restart", run_copy, "-q", "--set", "run.end_time=0.04", "--set", "output={every: 0.01}",
             "--set", "terms.2.nu=0.02", "--allow-changes")
     assert_clean(r, 0)
     with netCDF4.Dataset(run_copy) as d:
@@ -93,13 +93,13 @@ def test_a_file_of_other_physics_is_refused_with_the_differences(scene, run_copy
 def test_a_field_the_scene_needs_must_be_in_the_file(scene, tmp_path):
     summ = tmp_path / "summation.nc"
     sets = ["--set", "terms.0={name: summation_density}"]
-    r = sph("run", scene, "-o", summ, "-q", *RUN_SETS, *sets, "--set", "run.end_time=0.01")
+    r = cli("run", scene, "-o", summ, "-q", *RUN_SETS, *sets, "--set", "run.end_time=0.01")
     assert_clean(r, 0)
     before = digest(summ)
-    r = sph("run", scene, "--restart", summ, "-q", *RUN_SETS)  # continuity_density: evolves rho by drhodt
+    r = cli("run", scene, "--restart", summ, "-q", *RUN_SETS)  # continuity_density: evolves rho by drhodt
     assert_clean(r, 2)
     assert "terms[0]" in r.stderr
-    r = sph("run", scene, "--restart", summ, "-q", *RUN_SETS, "--allow-changes")
+    r = cli("run", scene, "--restart", summ, "-q", *RUN_SETS, "--allow-changes")
     assert_clean(r, 2)
     assert "'drhodt' is missing" in r.stderr
     assert digest(summ) == before
