@@ -66,6 +66,15 @@ def _first_nonpositive(a):
 
 
 @njit(**JIT)
+def _first_not_above(a, lo):
+    """Index of the first entry of ``a`` that is not > lo (NaN included), or -1."""
+    for k in range(a.shape[0]):
+        if not (a[k] > lo):
+            return k
+    return -1
+
+
+@njit(**JIT)
 def _fastest(v):
     """(i, |v_i|^2) of the first particle with the largest speed (as ``argmax`` of the squares)."""
     best = -1.0
@@ -298,13 +307,16 @@ class Simulation:
                                       f"{lim:.6g} of the equation of state '{self.eos.name}' (for van der Waals 1/b, "
                                       f"where the pressure diverges); the run is unstable (try a smaller time step "
                                       f"or a lower density)", i, "rho")
-        if self._energy_equation and "T" in self.fields and self.fields["T"].size:
+        tmin = getattr(self.scenario.run, "min_temperature", 0.0)
+        if tmin is not None and self._energy_equation and "T" in self.fields and self.fields["T"].size:
             T = self.fields["T"].reshape(-1)
-            i = int(_first_nonpositive(T))
+            i = int(_first_not_above(T, float(tmin)))
             if i >= 0:
-                self._raise_guard(f"non-positive temperature T = {float(T[i]):.6g} at particle {i} (the energy "
-                                  f"equation drove the internal energy below that of T = 0); the run is unstable "
-                                  f"(try a smaller time step, or a dissipative correction)", i, "T")
+                what = "non-positive temperature" if tmin == 0 else f"temperature at or below run.min_temperature = {tmin:g}:"
+                self._raise_guard(f"{what} T = {float(T[i]):.6g} at particle {i} (the energy equation drove the "
+                                  f"internal energy below that of T = {tmin:g}); the run is unstable (try a smaller "
+                                  f"time step, or a dissipative correction; run.min_temperature: null turns this "
+                                  f"check off)", i, "T")
         v = self.fields["v"]
         if v.shape[0] and (self._speed_limit or self._speed_growth_limit):
             i, s2 = _fastest(v)

@@ -74,6 +74,9 @@ class Run(_Strict):
     speed_limit: float | None = Field(
         None, ge=0, description="blow-up guard: stop if a particle moves faster than this (default: 100 x the larger of "
         "the initial maximum sound speed and speed; 0 turns the check off)", json_schema_extra={"units": "length time-1"})
+    min_temperature: float | None = Field(
+        0.0, description="blow-up guard: where an energy equation runs, stop when a temperature falls to or below this "
+        "(default 0: T must stay positive; null turns the check off)", json_schema_extra={"units": "temperature"})
     max_energy_drift: float | None = Field(
         None, gt=0, description="blow-up guard: stop if the total energy sum m (v^2/2 + U) drifts by more than this "
         "fraction of its initial value (off by default; only meaningful where that energy is conserved)")

@@ -106,8 +106,16 @@ def test_temperature_must_stay_positive_where_energy_evolves(vdw_sim):
         with pytest.raises(SimulationError, match="temperature") as e:
             sim.check_finite()
         assert e.value.particle == 11 and e.value.quantity == "T"
+        sim.scenario.run.min_temperature = None  # the documented opt-out
+        sim.check_finite()
+        sim.scenario.run.min_temperature = -20.0  # a threshold below the offending value
+        sim.check_finite()
+        sim.scenario.run.min_temperature = -10.0
+        with pytest.raises(SimulationError, match="run.min_temperature = -10"):
+            sim.check_finite()
     finally:
         sim.fields["T"][:] = keep
+        sim.scenario.run.min_temperature = 0.0
 
 
 def test_the_eos_contract_default_has_no_bound():
