@@ -51,7 +51,13 @@ def check_pairing(worst, kernel, min_dist=0.2):
 
 def run_checked(sim, steps=None, end_time=None, drift=1e-4, min_dist=None, rho_range=(0.3, 2.0)):
     """Run and check the stability assertions after every chunk; returns the measurements.
-    ``min_dist=None``: the pair distance is measured and returned, not asserted."""
+    ``min_dist=None``: the pair distance is measured and returned, not asserted.
+
+    The catalogue measures; it runs without the guard's temperature check (``run.min_temperature:
+    null``), which the Lucy-kernel cases would trip (a few particles cool just below T = 0 through the
+    reversible artificial-stress heating, issue 10; docs/stability.md). ``test_guard_physics.py``
+    tests that check."""
+    sim.scenario.run.min_temperature = None
     sim.initialise()
     e0 = energy(sim)
     worst = {"drift": 0.0, "min_dist": np.inf, "rho_min": np.inf, "rho_max": -np.inf}
