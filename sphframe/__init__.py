@@ -14,6 +14,10 @@ import importlib
 
 __version__ = "0.1.0"
 
+from .interrupt import install_if_cli as _install_if_cli  # noqa: E402
+
+_install_if_cli()  # the sphframe command: SIGINT/SIGTERM during start-up give one line, not a traceback
+
 #: public name -> module that defines it
 _PUBLIC = {
     "BuildContext": ".components.base", "Compiled": ".components.base", "Component": ".components.base",
@@ -53,14 +57,15 @@ def load(path, overrides=(), **kw):
 
 
 def open_run(path, **kw):
-    """Open a run file written by ``sphframe run`` as an ``xarray.Dataset`` with the ``ds.sph``
+    """Open a run file written by ``sphframe run`` as an ``xarray.Dataset`` of its complete frames
+    (:func:`sphframe.output.reader.open_run`: a record cut by a kill or still being written is left
+    out; a missing or foreign file is a :class:`ScenarioError`), with the ``ds.sph``
     accessor registered (``ds.sph.time_series()``, ``ds.sph.radial_profile()``, ...).  Keyword
     arguments go to ``xarray.open_dataset``."""
-    import xarray as xr
-
     from .analysis import accessor  # noqa: F401  (registers ds.sph)
+    from .output.reader import open_run as _open
 
-    return xr.open_dataset(path, **kw)
+    return _open(path, **kw)
 
 
 __all__ = ["__version__", *_PUBLIC, "load", "open_run"]

@@ -32,6 +32,7 @@ from ..components.base import BuildContext
 from ..compile import codegen
 from ..compile.check import compile_loops
 from ..compile.schedule import ScheduleError, schedule
+from ..limits import check_particle_budget, numeric_message
 from ..errors import ScenarioError, format_path
 from ..fields import ALWAYS, CORE_FIELDS
 from ..plugins import call_validate_hooks
@@ -129,7 +130,7 @@ def _make(plan: Plan, kind, spec, path):
     try:
         return cls(p, plan.context)
     except _NUMERIC as exc:
-        raise plan.error(f"{kind.replace('_', ' ')} '{cls.name}': {exc}", path) from None
+        raise plan.error(f"{kind.replace('_', ' ')} '{cls.name}': {numeric_message(exc)}", path) from None
 
 
 def build_from_file(path, overrides=(), registry=None, compile=True):
@@ -159,7 +160,6 @@ def resolve(plan: Plan) -> Plan:
     plan.boundaries = [_make(plan, "boundary", b, f"boundaries[{k}]") for k, b in enumerate(sc.boundaries)]
     ctx.periodic = plan.periodic = _periodic_axes(plan)
     _initial_particles(plan)
-    check_particle_count(plan)
     _solid_particles(plan)
     if sc.equation_of_state is not None:
         plan.eos = _make(plan, "equation_of_state", sc.equation_of_state, "equation_of_state")
@@ -199,17 +199,13 @@ def _initial_particles(plan: Plan) -> None:
             raise plan.error(f"initial condition '{ic.name}': {msg}", f"particles[{k}].initial_condition") from None
         if len(plan.parts[-1]["x"]) == 0:
             raise plan.error(f"initial condition '{ic.name}' made no particles", f"particles[{k}].initial_condition")
+        # the particle cap and a memory estimate, before the next group is made and anything is allocated
+        check_particle_budget(sum(len(q["x"]) for q in plan.parts), ctx.dim, path=f"particles[{k}]",
+                              source=plan.source)
     spacings = [s for s in (ic.spacing() for ic in ics) if s]
     ctx.dp = float(min(spacings)) if spacings else None
     plan.group_names = [g.group for g in plan.scenario.particles]
     plan.n_ic = len(plan.parts)
-
-
-def check_particle_count(plan: Plan) -> None:
-    """The place to refuse a scene before anything is allocated for it: called by :func:`resolve`
-    once the initial conditions have made their particles (``plan.parts``), before solid boundaries
-    add theirs and before :func:`generate` allocates the fields (a particle cap or a memory
-    estimate belongs here)."""
 
 
 def _solid_particles(plan: Plan) -> None:
@@ -249,7 +245,7 @@ def _operations(plan: Plan) -> None:
             if not all(isinstance(v, (int, float)) and np.isfinite(v) for v in c.constants):
                 raise ValueError(f"its parameters give unusable constants {c.constants}")
         except _NUMERIC as exc:
-            raise plan.error(f"{_what(op)}: {exc}", plan.paths[id(op)]) from None
+            raise plan.error(f"{_what(op)}: {numeric_message(exc)}", plan.paths[id(op)]) from None
     plan.host_ops = [op for op in plan.ops if not op.compiled().functions()]
 
 

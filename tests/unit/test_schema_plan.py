@@ -44,5 +44,5 @@ def test_stages_are_small_functions():
 
     tree = ast.parse(inspect.getsource(build))
     lengths = {n.name: n.end_lineno - n.lineno + 1 for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
-    assert {"resolve", "field_table", "schedule_loops", "generate", "check_particle_count"} <= set(lengths)
+    assert {"resolve", "field_table", "schedule_loops", "generate"} <= set(lengths)
     assert max(lengths.values()) <= 80, lengths
