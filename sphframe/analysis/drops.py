@@ -168,6 +168,43 @@ def laplace_surface_tension(radii, pressure_jumps):
     return float(sigma), float(c0), rms
 
 
+def tolman_fit(radii, pressure_jumps):
+    r"""Laplace law with a Tolman-like curvature correction, 2D:
+    :math:`\Delta p = \sigma(R)/R,\ \sigma(R) = \sigma_\infty(1 - 2\delta/R)`, i.e.
+    :math:`\Delta p = \sigma_\infty/R - 2\delta\sigma_\infty/R^2` (least squares in 1/R and 1/R^2).
+
+    Returns (sigma_inf, delta, residual rms).  Needs at least three drops.
+    Reference: Tolman (1949) J. Chem. Phys. 17, 333.
+    """
+    R = np.asarray(radii, float)
+    dp = np.asarray(pressure_jumps, float)
+    if len(R) < 3:
+        raise ValueError("the Tolman fit needs at least three drop sizes")
+    A = np.stack([1.0 / R, 1.0 / R**2], axis=1)
+    (s_inf, b), *_ = np.linalg.lstsq(A, dp, rcond=None)
+    rms = float(np.sqrt(np.mean((A @ [s_inf, b] - dp) ** 2)))
+    return float(s_inf), float(-b / (2 * s_inf)), rms
+
+
+def frequency_power_law(radii, omega2):
+    r"""Restoring force of a drop's n = 2 mode against its size: the exponent :math:`\alpha` of
+    :math:`\omega_0^2 \propto R^\alpha` (least-squares slope in log-log; capillary: -3, an elastic,
+    shear-modulus restoring force: -2), and the split :math:`\omega_0^2 = A/R^3 + B/R^2`
+    (least squares; A = 6 sigma / rho for a 2D capillary mode, B = an elastic part).
+
+    Reference: Lamb (1932) Hydrodynamics, sec. 275 (capillary); Landau & Lifshitz, Theory of
+    Elasticity, sec. 22-24 (elastic modes of a disk scale as (c_t / R)^2).
+    """
+    R = np.asarray(radii, float)
+    w2 = np.asarray(omega2, float)
+    if len(R) < 2:
+        raise ValueError("the power law needs at least two drop sizes")
+    alpha = float(np.polyfit(np.log(R), np.log(w2), 1)[0])
+    A = np.stack([R**-3.0, R**-2.0], axis=1)
+    (a, b), *_ = np.linalg.lstsq(A, w2, rcond=None)
+    return {"exponent": alpha, "A": float(a), "B": float(b)}
+
+
 def principal_axis(x, m):
     """2D: angle of the long principal axis of the mass distribution and the ratio of the principal
     second moments (1 for a disk, > 1 for an elongated, e.g. dumbbell-shaped, body)."""

@@ -239,32 +239,156 @@ def plot(
     typer.echo(f"wrote {path}")
 
 
+_SIGMA_METHODS = ("laplace", "slab", "oscillation")
+
+
 @app.command("surface-tension")
 def surface_tension(
-    runs: List[str] = typer.Argument(..., help="three or more drop runs of different sizes"),
-    since: float = typer.Option(None, "--since", help="average frames from this time on (default: the second half)"),
+    runs: List[str] = typer.Argument(..., help="runs: three or more drops of different sizes (laplace), slab runs "
+                                     "(slab), or oscillating drops (oscillation)"),
+    since: float = typer.Option(None, "--since", help="average (or fit) frames from this time on (default: the second "
+                                "half; oscillation: all)"),
+    until: float = typer.Option(None, "--until", help="slab: use frames up to this time (default: the last)"),
+    method: str = typer.Option("laplace", "--method", help="laplace: slope of the pressure jump against 1/R over "
+                               "drops; slab: (1/2) int (p_N - p_T) dy from the pair forces; oscillation: the n = 2 "
+                               "period of each drop (and omega^2 against R)"),
+    pressure: str = typer.Option("eos", "--pressure", help="laplace: the drop's interior pressure from the equation "
+                                 "of state ('eos', mean p + p_coh deeper than 2H) or from the pair forces across the "
+                                 "central planes ('mechanical')"),
+    every: int = typer.Option(1, "--every", min=1, help="slab, mechanical pressure: use every n-th frame"),
+    scenario: Optional[str] = typer.Option(None, "--scenario", help="slab, mechanical pressure: rebuild the scene from "
+                                           "this YAML (default: the scenario stored in each run)"),
 ):
-    """Surface tension from the 2D Laplace law: slope of the pressure jump against 1/R over several drops."""
+    """Surface tension: Laplace law over drops, pressure-tensor anisotropy of a slab, or a drop's n = 2 period."""
     import sphframe.analysis.accessor  # noqa: F401
     from ..analysis.drops import laplace_surface_tension
 
+    if method not in _SIGMA_METHODS:
+        _fail(ScenarioError(f"'{method}' is not a surface-tension method; choose one of "
+                            f"{', '.join(_SIGMA_METHODS)} (laplace: drops of several sizes; slab: a planar slab's "
+                            f"pressure tensor; oscillation: a drop's n = 2 period)", path="--method"))
+    if pressure not in ("eos", "mechanical"):
+        _fail(ScenarioError(f"'{pressure}' is not a pressure for the Laplace law; choose 'eos' or 'mechanical'", path="--pressure"))
+    if method == "slab":
+        return _sigma_slab(runs, since, until, every, scenario)
+    if method == "oscillation":
+        return _sigma_oscillation(runs, since)
     if len(runs) < 3:
         _fail(ScenarioError(f"the Laplace-law fit needs at least three drop runs, got {len(runs)}"))
     R, dp, T = [], [], []
-    typer.echo(f"{'run':>30} {'R_eq':>8} {'p_c':>9} {'rho_c':>8} {'T':>7}")
+    mech = pressure == "mechanical"
+    typer.echo(f"{'run':>30} {'R_eq':>8} {'p_c':>9} {'rho_c':>8} {'T':>7}" + (f" {'p_mech':>9} {'+-':>7}" if mech else ""))
     for path in runs:
         ds = _open_run(path)
         t = ds["time"].values
         t0 = since if since is not None else 0.5 * t[-1]
-        ts = ds.isel(time=np.flatnonzero(t >= t0)).sph.time_series()
+        sel = np.flatnonzero(t >= t0)
+        ts = ds.isel(time=sel).sph.time_series()
         r, p = float(ts["radius_equivalent"].mean()), float(ts["central_pressure"].mean())
+        line = (f"{os.path.basename(path):>30} {r:8.3f} {p:9.4f} {float(ts['central_density'].mean()):8.4f} "
+                f"{float(ts['mean_temperature'].mean()):7.4f}")
+        if mech:
+            pm = _drop_mechanical_pressure(ds, sel[::every], ts, scenario)
+            line += f" {pm['mean']:9.4f} {pm['error']:7.4f}"
+            p = pm["mean"]
         R.append(r)
         dp.append(p)  # vacuum outside: the jump is the central pressure
         T.append(float(ts["mean_temperature"].mean()))
-        typer.echo(f"{os.path.basename(path):>30} {r:8.3f} {p:9.4f} {float(ts['central_density'].mean()):8.4f} "
-                   f"{T[-1]:7.4f}")
+        typer.echo(line)
     sigma, c0, rms = laplace_surface_tension(R, dp)
-    typer.echo(f"sigma = {sigma:.4g} (intercept {c0:.3g}, rms residual {rms:.2g}; mean T = {np.mean(T):.3f})")
+    typer.echo(f"sigma = {sigma:.4g} (intercept {c0:.3g}, rms residual {rms:.2g}; mean T = {np.mean(T):.3f}; "
+               f"{'mechanical' if mech else 'equation-of-state'} pressure)")
+    typer.echo("p R per drop (sigma if the intercept were 0): " + ", ".join(f"{a * b:.3g}" for a, b in zip(R, dp)))
+
+
+def _rebuild_failed(path, exc):
+    _fail(ScenarioError(f"cannot rebuild the scene of '{path}' to evaluate its pair forces ({exc}); give the "
+                        f"scenario with --scenario", path="--scenario"))
+
+
+def _drop_mechanical_pressure(ds, frames, ts, scenario):
+    from ..analysis import pressure_tensor as pt
+    from ..analysis.accessor import _cohesion_length
+    from ..analysis.drops import centre_of_mass
+
+    H = _cohesion_length(ds, float(ds.attrs.get("smoothing_length", np.nan)))
+    R = float(ts["radius_equivalent"].mean())
+    half = max(R - 2.0 * H, 0.3 * R)
+
+    def one(pf, k):
+        return pt.central_mechanical_pressure(pf, centre_of_mass(pf.x, pf.m), half)["p"]
+
+    try:
+        vals = pt.over_frames(ds, one, frames, scenario)
+    except (SphframeError, ValueError, KeyError, OSError) as exc:
+        _rebuild_failed(ds.encoding.get("source", "run"), exc)
+    return pt.block_mean(vals)
+
+
+def _sigma_slab(runs, since, until, every, scenario):
+    from ..analysis import pressure_tensor as pt
+
+    for path in runs:
+        ds = _open_run(path)
+        if ds.sizes.get("spatial", 0) < 2:
+            _fail(ScenarioError(f"'{path}' is a 1D run; a slab needs an interface (2D or 3D)"))
+        t = ds["time"].values
+        t0 = since if since is not None else 0.5 * t[-1]
+        frames = np.flatnonzero((t >= t0) & (t <= (until if until is not None else np.inf)))[::every]
+        if len(frames) == 0:
+            _fail(ScenarioError(f"'{path}' has no frame from t = {t0:g}" + (f" to {until:g}" if until is not None else "")
+                                + f" (its frames: t = {t[0]:g} to {t[-1]:g})", path="--since"))
+        axis = ds.sizes["spatial"] - 1  # interfaces normal to the last axis (y in 2D, z in 3D)
+
+        def one(pf, k):
+            r = pt.slab_surface_tension(pf, normal_axis=axis)
+            y = pf.x[:, axis]
+            ymid = np.median(y)
+            c, P = pt.profile(pf, np.eye(ds.sizes["spatial"])[axis], np.linspace(ymid - 3.0, ymid + 3.0, 3), r["area"])
+            r["P_N"], r["P_T"] = float(P[:, axis, axis].mean()), float(P[:, 0, 0].mean())
+            r["rho"] = float(np.median(pf.rho[np.abs(y - ymid) < 3.0]))
+            return r
+
+        try:
+            res = pt.over_frames(ds, one, frames, scenario)
+        except (SphframeError, ValueError, KeyError, OSError) as exc:
+            _rebuild_failed(path, exc)
+        s = pt.block_mean([r["sigma"] for r in res])
+        typer.echo(f"{os.path.basename(path)}: {len(frames)} frames, t = {t[frames[0]]:g} to {t[frames[-1]]:g}")
+        typer.echo(f"  sigma = (1/2) int (p_N - p_T) dy = {s['mean']:.4g} +- {s['error']:.2g} (block standard error; "
+                   f"frame std {s['std']:.2g})")
+        for lab in res[0]["by_term"]:
+            typer.echo(f"    {lab:>36}: {np.mean([r['by_term'][lab] for r in res]):9.4g}")
+        typer.echo(f"    {'convective (m v v)':>36}: {np.mean([r['kinetic'] for r in res]):9.4g}")
+        typer.echo(f"  mid-slab (|y - median| < 3): p_N = {np.mean([r['P_N'] for r in res]):.4g}, "
+                   f"p_T = {np.mean([r['P_T'] for r in res]):.4g}, rho = {np.mean([r['rho'] for r in res]):.4g}"
+                   + (f", T = {float(ds['T'].isel(time=frames).mean()):.4g}" if "T" in ds else ""))
+
+
+def _sigma_oscillation(runs, since):
+    R, w2 = [], []
+    for path in runs:
+        ds = _open_run(path)
+        t = ds["time"].values
+        n = int(np.sum(t >= since)) if since is not None else len(t)
+        if n < 6 or ds.sizes.get("spatial", 0) != 2:
+            _fail(ScenarioError(f"'{path}' needs at least 6 frames{' from --since on' if since is not None else ''} "
+                                f"of a 2D drop to fit an n = 2 oscillation (it has {n})",
+                                path="--since" if since is not None else None))
+        try:
+            r = ds.sph.capillary(since=since)
+        except ValueError as exc:
+            _fail(ScenarioError(f"cannot fit an oscillation to '{path}': {exc}"))
+        R.append(r["R"])
+        w2.append(r["omega0"] ** 2)
+        typer.echo(f"{os.path.basename(path):>30} R = {r['R']:.4g} rho = {r['rho']:.4g} T = {r['mean_temperature']:.4g} "
+                   f"undamped period {r['period0']:.4g}  sigma = omega0^2 rho R^3 / 6 = {r['sigma']:.4g}")
+    if len(R) >= 2:
+        from ..analysis.drops import frequency_power_law
+
+        fit = frequency_power_law(R, w2)
+        typer.echo(f"omega0^2 ~ R^{fit['exponent']:.3g} (capillary: -3, elastic: -2); "
+                   f"omega0^2 = A/R^3 + B/R^2: A = {fit['A']:.4g}, B = {fit['B']:.4g}")
 
 
 @app.command()
