@@ -3,12 +3,12 @@
 # a planar slab, drops of several sizes (Laplace law), and the n = 2 oscillation of two drop sizes.
 # Two lanes run side by side (one numba thread each); outputs go to $RUNS (default ./runs).
 #   RUNS=/some/dir bash benchmarks/sigma_study.sh       # everything (about 1.5 h on a loaded 2-core machine)
+# (the n = 56 drop, R = 4H, runs only to t = 150 and its oscillation is not run: the time of the session)
 #   LANES="A" bash benchmarks/sigma_study.sh            # one lane
 # A file already in $RUNS is not run again.  Then:
-#   sphframe surface-tension --method slab $RUNS/slab.nc --since 100
-#   sphframe surface-tension --method slab $RUNS/slab_work.nc --since 40      # with the artificial-stress work (stops at t = 93)
-#   sphframe surface-tension --method laplace $RUNS/n30.nc $RUNS/n36.nc $RUNS/n44.nc --since 100 [--pressure mechanical]
-#   sphframe surface-tension --method oscillation $RUNS/cap_n30.nc $RUNS/cap_n44.nc
+#   sphframe surface-tension --method slab $RUNS/slab.nc $RUNS/slab_wide.nc --since 40
+#   sphframe surface-tension --method laplace $RUNS/n30.nc $RUNS/n36.nc $RUNS/n44.nc $RUNS/n56.nc --since 100 [--pressure mechanical]
+#   sphframe surface-tension --method oscillation $RUNS/cap_n30.nc $RUNS/cap_n36.nc $RUNS/cap_n44.nc
 set -u
 RUNS=${RUNS:-runs}
 mkdir -p "$RUNS"
@@ -29,12 +29,19 @@ cap() {  # n end_time: the n = 2 oscillation of the last frame of drop n (capill
   $SPH run scenarios/capillary_oscillation.yaml -o "$RUNS/cap_n$n.nc" -q \
     --set particles.0.initial_condition.path="$RUNS/n$n.nc" --set run.end_time=$end > "$RUNS/cap_n$n.log" 2>&1
 }
-slab() {  # the slab as shipped (artificial-stress work off), and as drop_formation.yaml has it (work on)
+slab() {  # the slab as shipped (to t = 85), and with the artificial-stress work off (it fails at t = 45.3)
   [ -f "$RUNS/slab.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab.nc" -q > "$RUNS/slab.log" 2>&1
-  [ -f "$RUNS/slab_work.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab_work.nc" -q \
-    --set terms.4.work=true --set run.end_time=300 > "$RUNS/slab_work.log" 2>&1
+  [ -f "$RUNS/slab_nowork.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab_nowork.nc" -q \
+    --set terms.4.work=false --set run.end_time=250 > "$RUNS/slab_nowork.log" 2>&1
 }
-laneA() { drop 30 200; slab; cap 30 200; drop 36 200; }
-laneB() { drop 44 300; cap 44 250; drop 56 200; cap 56 300; }
+slabwide() {  # a second slab: 1.5 times wider (Lx = 36), started near the liquid state (49 x 46 particles at
+  # spacing 36/49 = 0.735, lattice density 1.85, T = 0.3) to excite less breathing; artificial stress dp pinned at 0.75
+  [ -f "$RUNS/slab_wide.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab_wide.nc" -q \
+    --set "domain.bounds=[[-18.0,18.0],[-60.0,60.0]]" --set "particles.0.initial_condition.lower=[-18.0,-16.9]" \
+    --set "particles.0.initial_condition.upper=[18.0,16.9]" --set particles.0.initial_condition.spacing=0.7346938775510204 \
+    --set particles.0.initial_condition.temperature=0.3 --set terms.4.dp=0.75 > "$RUNS/slab_wide.log" 2>&1
+}
+laneA() { drop 30 200; slab; cap 30 200; slabwide; drop 36 200; cap 36 150; }
+laneB() { drop 44 300; cap 44 250; drop 56 150; }
 for l in ${LANES:-A B}; do lane$l & done
 wait

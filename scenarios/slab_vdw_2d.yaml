@@ -1,11 +1,11 @@
 # A planar liquid slab of the seed's van der Waals fluid (Meleán, Sigalotti & Hasmy 2006) between
 # vapour (here: vacuum), periodic along the interface (x), free across it (y).  Same physics as
 # drop_formation.yaml: a = 2, b = 0.5, k_B = 1, Lucy h = 3 (support radius), cohesion on H = 6,
-# eta = 1, zeta = 0.1, kappa = 5, artificial stress eps = 0.3, n = 4, dp = the lattice spacing 0.75,
-# except that the artificial stress's work is left out of dU/dt (work: false): with it (as in
-# drop_formation.yaml) a surface particle of this slab cools below T = 0 (T_min = -0.019 at t = 90)
-# and the run stops at t = 93.4 on the speed limit (docs/reproduction.md, "Surface tension").  The
-# work changes only the energy budget, not the forces at a given state.
+# eta = 1, zeta = 0.1, kappa = 5, artificial stress eps = 0.3, n = 4, dp = the lattice spacing 0.75.
+# The run ends at t = 85: later, a particle below the surface cools through T = 0 (T_min = 0.010 at
+# t = 80, -0.019 at t = 90), is squeezed towards rho = 1/b, and the run stops at t = 93.4 on the
+# speed limit (without the artificial-stress work, work: false, already at t = 45.3); see
+# docs/reproduction.md, "Surface tension".  sigma is read from t = 40 on.
 # The slab condenses from a 32 x 48 square lattice (spacing 0.75, T = 0.2) into a liquid layer
 # with two flat interfaces.  sphframe surface-tension --method slab RUN.nc rebuilds the pressure
 # tensor from the scheme's own pair forces (sphframe.analysis.pressure_tensor) and gives
@@ -34,7 +34,7 @@ terms:
   - {name: vdw_cohesion, smoothing_length: 6.0}          # H = 2h (Nugent & Posch)
   - {name: navier_stokes_stress, shear_viscosity: 1.0, bulk_viscosity: 0.1}
   - {name: heat_conduction, conductivity: 5.0}
-  - {name: artificial_stress, epsilon: 0.3, exponent: 4, work: false}
+  - {name: artificial_stress, epsilon: 0.3, exponent: 4}
 integrator: {name: leapfrog, dt: {cfl: 0.1, force: 0.1}}
-run: {end_time: 250.0}
+run: {end_time: 85.0}
 output: {path: slab_vdw_2d.nc, every: 5.0}

@@ -406,31 +406,35 @@ def slab_surface_tension(pf: PairForces, normal_axis: int = 1, area=None, interf
             "kinetic": float(kin), "area": area}
 
 
-def central_mechanical_pressure(pf: PairForces, centre, half_width: float, label=None) -> dict:
-    r"""Mechanical pressure at a drop's centre by the method of planes (2D or 3D along coordinate axes):
-
-    for each axis a, the force across the plane :math:`x_a = c_a` through ``centre``, counted only
-    where the segment crosses within ``half_width`` of the centre along the other axes (a strip in
-    2D, a square in 3D), divided by the strip's area: :math:`P_{aa} = \Phi_a / A`.  Returns
-    ``{"p": mean of the P_aa, "P": [P_aa]}``.
+def central_mechanical_pressure(pf: PairForces, centre, half_width: float, planes: int = 21, label=None) -> dict:
+    r"""Mechanical pressure in the central square (cube) of side 2 ``half_width`` of a drop, by the
+    method of planes: for each axis a, the force across planes :math:`x_a = c_a + s`,
+    :math:`|s| \le` ``half_width`` (``planes`` of them, evenly spaced), counted only where the pair's
+    segment crosses within ``half_width`` of the centre along the other axes, divided by the area of
+    that window: :math:`P_{aa}`, averaged over the planes (the Irving–Kirkwood volume average of the
+    square).  A single plane through a lattice-like arrangement depends on where it cuts a cell;
+    the average does not.  Returns ``{"p": mean of the P_aa, "P": [P_aa]}``.
     """
     d = pf.dx.shape[1]
     c = np.asarray(centre, float)
+    f = pf.total if label is None else pf.force[label]
+    offsets = np.linspace(-half_width, half_width, planes) if planes > 1 else np.zeros(1)
     Paa = []
     for a in range(d):
-        n = np.zeros(d)
-        n[a] = 1.0
-        f = pf.total if label is None else pf.force[label]
         s_i = pf.x[pf.i, a]
         s_j = s_i - pf.dx[:, a]
-        cross = (s_i > c[a]) & (s_j <= c[a])
-        frac = (s_i[cross] - c[a]) / pf.dx[cross, a]
-        xc = pf.x[pf.i][cross] - frac[:, None] * pf.dx[cross]
-        inside = np.ones(int(cross.sum()), bool)
-        for b in range(d):
-            if b != a:
-                inside &= np.abs(xc[:, b] - c[b]) <= half_width
-        Paa.append(float(f[cross][inside, a].sum() / (2.0 * half_width) ** (d - 1)))
+        acc = 0.0
+        for off in offsets:
+            s0 = c[a] + off
+            cross = (s_i > s0) & (s_j <= s0)
+            frac = (s_i[cross] - s0) / pf.dx[cross, a]
+            xc = pf.x[pf.i][cross] - frac[:, None] * pf.dx[cross]
+            inside = np.ones(int(cross.sum()), bool)
+            for b in range(d):
+                if b != a:
+                    inside &= np.abs(xc[:, b] - c[b]) <= half_width
+            acc += f[cross][inside, a].sum() / (2.0 * half_width) ** (d - 1)
+        Paa.append(float(acc / len(offsets)))
     return {"p": float(np.mean(Paa)), "P": Paa}
 
 

@@ -110,8 +110,13 @@ def test_a_body_force_is_not_a_pair_force_and_shows_in_the_residual(tmp_path):
 def test_central_mechanical_pressure_of_a_uniform_strip(slab):
     """The strip |x| < 3 across the plane y = 0 is the windowed method of planes."""
     _, pf = slab
-    r = pt.central_mechanical_pressure(pf, [0.0, 0.0], 3.0)
+    r = pt.central_mechanical_pressure(pf, [0.0, 0.0], 3.0, planes=1)
     pyy = pt.plane_forces(pf, [0.0, 1.0], [0.0], window=(-3.0, 3.0, [1.0, 0.0]))[0, 1] / 6.0
     assert r["P"][1] == pytest.approx(pyy, rel=1e-12)
     # the window keeps part of the plane's force: the strip is a genuine selection
     assert abs(pyy * 6.0) < abs(pt.plane_forces(pf, [0.0, 1.0], [0.0])[0, 1])
+    # averaged over planes across the square: the mean of the windowed planes
+    sq = pt.central_mechanical_pressure(pf, [0.0, 0.0], 3.0, planes=201)
+    ys = np.linspace(-3.0, 3.0, 201)
+    strip = np.mean([pt.plane_forces(pf, [0.0, 1.0], [y], window=(-3.0, 3.0, [1.0, 0.0]))[0, 1] for y in ys]) / 6.0
+    assert sq["P"][1] == pytest.approx(strip, rel=1e-12)
