@@ -41,7 +41,14 @@ slabwide() {  # a second slab: 1.5 times wider (Lx = 36), started near the liqui
     --set "particles.0.initial_condition.upper=[18.0,16.9]" --set particles.0.initial_condition.spacing=0.7346938775510204 \
     --set particles.0.initial_condition.temperature=0.3 --set terms.4.dp=0.75 > "$RUNS/slab_wide.log" 2>&1
 }
-laneA() { drop 30 200; slab; cap 30 200; slabwide; drop 36 200; cap 36 150; }
+slabh6() {  # the other reading of "h = 3": a smoothing length with support 2h = 6 (and H = 6 -> support 12), to t = 30
+  [ -f "$RUNS/slab_h6.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab_h6.nc" -q --set kernel.h=6.0 \
+    --set terms.1.smoothing_length=12.0 --set "particles.0.initial_condition.lower=[-12.0,-16.9]" \
+    --set "particles.0.initial_condition.upper=[12.0,16.9]" --set particles.0.initial_condition.spacing=0.7272727272727273 \
+    --set particles.0.initial_condition.temperature=0.3 --set terms.4.dp=0.75 --set run.end_time=30 \
+    --set output.every=2.5 > "$RUNS/slab_h6.log" 2>&1
+}
+laneA() { drop 30 200; slab; cap 30 200; slabwide; drop 36 200; cap 36 150; slabh6; }
 laneB() { drop 44 300; cap 44 250; drop 56 150; }
 for l in ${LANES:-A B}; do lane$l & done
 wait
