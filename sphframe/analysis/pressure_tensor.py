@@ -167,9 +167,8 @@ def pair_forces(sim, evaluate: bool = True) -> PairForces:
     for op in sim.ops:
         cmp = op.compiled()
         if cmp.pair is not None and "dvdt" in op.writes:
-            if cmp.post is not None and "dvdt" in op.writes:
-                # a post part could rescale the accumulated force; the sum check below would show it
-                pass
+            # a ``post`` part that rescaled the accumulated force would break the pair decomposition;
+            # PairForces.residual (the sum check) shows it
             ops.append((op, cmp))
     kernel = sim.kernel
     hs = [cmp.h if cmp.h is not None else kernel.h for _, cmp in ops]
