@@ -3,6 +3,9 @@
 # twice as wide, and are followed to t = 290.  Centres 30 apart along the motion and D = 36 across it:
 # their surfaces start just beyond the cohesion range H = 6 and meet after t ~ 30.
 # Run scenarios/drop_formation.yaml first: it writes drop_formation.nc in the working directory.
+# The artificial stress uses the formation run's spacing dp = 0.75, carried in drop_formation.nc's
+# particle_spacing attribute (a file without it gives median (m/rho)^(1/2) = 0.739 of the compressed
+# drop: pin it then with `spacing: 0.75` in each initial_condition).
 sphframe: 1
 name: binary_collision
 description: off-centre low-energy collision of two vdW drops (We ~ 0.6, Re ~ 17)

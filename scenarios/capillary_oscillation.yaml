@@ -5,6 +5,8 @@
 # sphframe.analysis.drops.capillary_oscillation) fits D(t) = (Ixx - Iyy)/(Ixx + Iyy) and returns
 # the period, damping rate and the surface tension the period implies, to compare with the Laplace-law
 # sigma (docs/accuracy.md).  Run scenarios/drop_formation.yaml first: it writes drop_formation.nc.
+# dp = 0.75 of the artificial stress comes from drop_formation.nc's particle_spacing attribute (see
+# binary_collision.yaml).
 sphframe: 1
 name: capillary_oscillation
 description: n = 2 capillary oscillation of an equilibrated 2D van der Waals drop

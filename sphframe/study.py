@@ -54,9 +54,15 @@ class Metric:
     def compute(self, sim) -> dict:
         if self.function is None:
             return {}
-        from .analysis import errors
+        if ":" in self.function:  # "module:function", e.g. a classifier outside analysis.errors
+            import importlib
 
-        e = getattr(errors, self.function)(sim)
+            mod, _, fn = self.function.partition(":")
+            e = getattr(importlib.import_module(mod), fn)(sim)
+        else:
+            from .analysis import errors
+
+            e = getattr(errors, self.function)(sim)
         return {k: e[k] for k in self.variables}
 
 
@@ -83,6 +89,11 @@ METRICS: dict[str, Metric] = {
         "heat_slabs", "heat_slabs_errors", ("max_error", "mean_error"), "max_error",
         "two slabs brought into contact: largest and mean |T - T_exact| over |T_R - T_L| against the diffusing "
         "periodic square wave (sphframe.analysis.errors.heat_slabs_errors); choose it with --metric heat_slabs"),
+    "collision": Metric(
+        "collision", "sphframe.analysis.collision:collision_metric", ("outcome", "n_fragments", "separation", "receding"),
+        "outcome", "binary drop collision: outcome of the last state, 0 coalescence, 1 reflexive separation, 2 "
+        "stretching separation; fragments, signed separation along the impact axis, receding (1) or not "
+        "(sphframe.analysis.collision.collision_metric); choose it with --metric collision"),
     "none": Metric("none", None, (), "", "no error metric: cost only"),
 }
 #: the metric chosen for a scenario by its (first group's) initial condition
@@ -112,6 +123,10 @@ LONG_NAMES = {
     "l1_velocity": "L1 error of the velocity on [0, 1]",
     "l1_pressure": "L1 error of the pressure on [0, 1]",
     "error": "why the case failed (empty when it ran)",
+    "outcome": "collision outcome: 0 coalescence, 1 reflexive separation, 2 stretching separation",
+    "n_fragments": "fragments with at least 10 % of the particles at the end",
+    "separation": "distance of drop A's fragment beyond drop B's along the relative velocity (negative: reflexive)",
+    "receding": "1 when the two largest fragments move apart at the end",
 }
 COST_VARS = ("wall_time", "build_time", "loop_time", "steps", "sim_time", "n_particles", "pair_interactions",
              "particle_steps_per_s", "pair_interactions_per_s")

@@ -196,12 +196,21 @@ def analyze(
                     short[name] = name[:11]
         except Exception as exc:  # a broken plugin diagnostic must not break the table
             typer.echo(f"warning: diagnostic '{name}' ({cls.distribution}) failed: {exc}", err=True)
+    from ..analysis.rotation import analyze_columns  # two-group runs: rotation measured as rotation
+
+    rot_cols, rot_note = analyze_columns(sub)
+    for name, (label, values) in rot_cols.items():
+        ts[name] = ("time", values)
+        cols.append(name)
+        short[name] = label
     typer.echo(f"{'time':>10} " + " ".join(f"{short[c]:>11}" for c in cols))
     for k in range(ts.sizes["time"]):
         typer.echo(f"{float(ts['time'][k]):10.4g} " + " ".join(f"{float(ts[c][k]):11.5g}" for c in cols))
     if "total_energy" in cols:
         e = ts["total_energy"].values
         typer.echo(f"relative total-energy drift: {(e[-1] - e[0]) / abs(e[0]):.3e}")
+    if rot_note:
+        typer.echo(rot_note)
     if output:
         ts.to_netcdf(output)
         typer.echo(f"time series written to {output}")
@@ -214,9 +223,20 @@ def plot(
     sequence: Optional[int] = typer.Option(None, "--sequence", help="N panels evenly spaced in time (like the seed's Fig. 2)"),
     field: str = typer.Option("rho", "--color", help="field that colours the particles"),
     output: str = typer.Option("particles.png", "-o", "--output", help="PNG file"),
+    rotation: bool = typer.Option(False, "--rotation", help="instead: angle turned against time (principal axis, "
+                                  "material line between the first two groups, integral of L/I)"),
 ):
     """Particle positions at chosen times, coloured by a field (PNG)."""
     ds = _open_run(run_file)
+    if rotation:
+        from ..analysis.rotation import plot_rotation, rotation_series
+
+        try:
+            series = rotation_series(ds)
+        except ValueError as exc:
+            _fail(ScenarioError(f"--rotation: {exc}", path="--rotation"))
+        typer.echo(f"wrote {plot_rotation(series, output, title=ds.attrs.get('title'))}")
+        return
     from ..analysis.plot import particles
 
     t = ds["time"].values
@@ -316,7 +336,7 @@ def study(
     workers: Optional[int] = typer.Option(None, "--workers", min=1, help="worker processes of the local cluster "
                                           "(default: min(cases, cores))"),
     no_dask: bool = typer.Option(False, "--no-dask", help="run the cases one after another in this process"),
-    metric: Optional[str] = typer.Option(None, "--metric", help="error metric: taylor_green, heat_sine, heat_slabs, channel_flow, sod, none "
+    metric: Optional[str] = typer.Option(None, "--metric", help="error metric: taylor_green, heat_sine, heat_slabs, channel_flow, sod, collision, none "
                                          "(default: from the scenario's initial condition)"),
     plot_file: Optional[str] = typer.Option(None, "--plot", help="PNG: error against wall time, Pareto front marked"),
     max_steps: Optional[int] = typer.Option(None, "--max-steps", min=0, help="stop every case after this many steps"),

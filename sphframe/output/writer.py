@@ -119,6 +119,9 @@ class FrameWriter:
         ds.dim = sim.dim
         ds.n_particles = sim.n
         ds.smoothing_length = sim.kernel.h
+        dp = getattr(sim.context, "dp", None)
+        if dp:  # the initial spacing, read back by from_netcdf (a reused drop keeps its artificial-stress dp)
+            ds.particle_spacing = float(dp)
         ds.evolved = ",".join(f"{s}:{r}" for s, r in sim.evolved)
         ds.status = "running"
         ds.sync()

@@ -24,6 +24,9 @@ class FromNetCDFParams(Params):
     remove_drift: bool = Field(True, description="first subtract the mean (centre-of-mass) velocity of the stored particles")
     fields: list[str] = Field(default_factory=lambda: ["rho", "U", "T", "rho_lr"],
                               description="stored fields to take besides x, v and m (when present in the file)")
+    spacing: float | None = Field(None, gt=0, description="initial particle spacing dp these particles define (for "
+                                  "e.g. the artificial stress); default: the source run's 'particle_spacing' "
+                                  "attribute, else median (m/rho)^(1/d) of the frame", json_schema_extra={"units": "length"})
 
 
 class FromNetCDF(InitialCondition):
@@ -77,7 +80,7 @@ class FromNetCDF(InitialCondition):
                 var = ds[f]
                 a = np.asarray(var[k] if var.dimensions[0] == "time" else var[:], dtype=float)
                 out[f] = a[sel]
-            self._spacing = None
+            self._source_spacing = float(ds.particle_spacing) if "particle_spacing" in ds.ncattrs() else None
         if "x" not in out or "m" not in out:
             raise ValueError(f"'{p.path}' has no positions or masses")
         return out
@@ -110,10 +113,18 @@ class FromNetCDF(InitialCondition):
         return out
 
     def spacing(self):
+        """The spacing dp: the ``spacing`` parameter, else the source run's own (its ``particle_spacing``
+        attribute, the dp its initial conditions defined, written by sphframe's writer), else the
+        estimate :math:`\\mathrm{median}_i (m_i/\\rho_i)^{1/d}` from the frame (an equilibrated drop is
+        compressed: 0.739 for the 0.75 lattice of drop_formation.yaml)."""
+        if self.params.spacing is not None:
+            return float(self.params.spacing)
         try:
             out = self._read()
         except ValueError:
             return None
+        if self._source_spacing:
+            return self._source_spacing
         m, rho = out["m"], out.get("rho")
         if rho is None:
             return None

@@ -1,0 +1,31 @@
+# Collision-outcome map (docs/reproduction.md, "Collision-outcome map"): two small equilibrated van der
+# Waals drops (16 x 16 lattice, 256 particles each, D ~ 13) collide with relative velocity U along x
+# and impact parameter b = x D across it; `sphframe study` varies U (the Weber number) and x, and the
+# `collision` metric (sphframe.analysis.collision) classifies the last state: coalescence, reflexive
+# or stretching separation.  The centres, velocities and end time below are those of one case
+# (We ~ 2, x = 0.5); the study overrides them.  First form the drop (writes drop16.nc):
+#   sphframe run scenarios/drop_formation.yaml -o drop16.nc --set particles.0.initial_condition.n_per_side=16 \
+#       --set particles.0.initial_condition.side=11.25 --set run.end_time=150 --set output.every=10
+# The physics is that of binary_collision.yaml; dp = 0.75 comes from drop16.nc (particle_spacing).
+sphframe: 1
+name: binary_collision_map
+description: small-drop binary collision for the outcome map (We x impact parameter)
+domain: {dim: 2, bounds: [[-120.0, 120.0], [-120.0, 120.0]]}
+boundaries:
+  - {name: free, axes: [x, y], leave: keep}
+particles:
+  - group: left
+    initial_condition: {name: from_netcdf, path: drop16.nc, center: [-9.0, 3.3], velocity: [0.37, 0.0]}
+  - group: right
+    initial_condition: {name: from_netcdf, path: drop16.nc, center: [9.0, -3.3], velocity: [-0.37, 0.0]}
+kernel: {name: lucy, h: 3.0}
+equation_of_state: {name: van_der_waals, a: 2.0, b: 0.5, k_B: 1.0, cohesion: long_range}
+terms:
+  - {name: summation_density}
+  - {name: vdw_cohesion, smoothing_length: 6.0}
+  - {name: navier_stokes_stress, shear_viscosity: 1.0, bulk_viscosity: 0.1}
+  - {name: heat_conduction, conductivity: 5.0}
+  - {name: artificial_stress, epsilon: 0.3, exponent: 4}
+integrator: {name: leapfrog, dt: {cfl: 0.1, force: 0.1}}
+run: {end_time: 100.0}
+output: {path: binary_collision_map.nc, every: 5.0, fields: [rho, T, v]}
