@@ -98,3 +98,114 @@ def collision_metric(sim) -> dict:
     r = classify_collision(x[sel], v[sel], m[sel], in_a[sel], u_rel, link=2.5 * dp)
     return {"outcome": float(r["code"]), "n_fragments": float(r["n_fragments"]), "separation": r["separation"],
             "receding": float(r["receding"])}
+
+
+# -- Ashgriz & Poo (1990) boundaries ------------------------------------------------------------------------
+# Copied from /work/shared/reference/ashgriz_poo.py (the project's reference script), which states the
+# formulas "as recalled (verify against the paper)": they reproduce the well-known head-on threshold
+# We ~ 19 for equal drops.  3D volume fractions; for 2D drops the comparison is qualitative.
+
+
+def ashgriz_poo_reflexive_we(x, size_ratio=1.0):
+    r"""Weber number above which Ashgriz & Poo (1990, JFM 221, 183) predict reflexive separation:
+
+    .. math:: We_r = \frac{3\,[7(1+\Delta^3)^{2/3} - 4(1+\Delta^2)]\,\Delta(1+\Delta^3)^2}{\Delta^6\eta_1 + \eta_2},\quad
+              \eta_1 = 2(1-\xi)^2(1-\xi^2)^{1/2} - 1,\ \eta_2 = 2(\Delta-\xi)^2(\Delta^2-\xi^2)^{1/2} - \Delta^3,\
+              \xi = x(1+\Delta)/2
+
+    (:math:`We = \rho U^2 d_s/\sigma`, U the relative velocity, :math:`x = 2b/(d_L + d_s)`, :math:`\Delta = d_s/d_L`).
+    Negative values (x above about 0.25 for equal drops) mean the criterion does not apply (no reflexive
+    separation).  Reference: Ashgriz & Poo (1990) eq. for reflexive separation, as in
+    /work/shared/reference/ashgriz_poo.py."""
+    D = size_ratio
+    x = np.asarray(x, float)
+    xi = 0.5 * x * (1 + D)
+    eta1 = 2 * (1 - xi) ** 2 * np.sqrt(1 - xi**2) - 1
+    eta2 = 2 * (D - xi) ** 2 * np.sqrt(np.maximum(D**2 - xi**2, 0)) - D**3
+    return 3 * (7 * (1 + D**3) ** (2 / 3) - 4 * (1 + D**2)) * D * (1 + D**3) ** 2 / (D**6 * eta1 + eta2)
+
+
+def ashgriz_poo_stretching_we(x, size_ratio=1.0):
+    r"""Weber number above which Ashgriz & Poo (1990) predict stretching separation:
+
+    .. math:: We_s = \frac{4(1+\Delta^3)^2\,[3(1+\Delta)(1-x)(\Delta^3\phi_s + \phi_l)]^{1/2}}
+              {\Delta^2\,[(1+\Delta^3) - (1-x^2)(\phi_s + \Delta^3\phi_l)]},\qquad \tau = (1-x)(1+\Delta)
+
+    with :math:`\phi_s = 1 - (2\Delta-\tau)^2(\Delta+\tau)/(4\Delta^3)` for :math:`\tau > \Delta`, else
+    :math:`\tau^2(3\Delta-\tau)/(4\Delta^3)`, and :math:`\phi_l = 1 - (2-\tau)^2(1+\tau)/4` for
+    :math:`\tau > 1`, else :math:`\tau^2(3-\tau)/4` (infinite at x = 0).  Reference: as
+    :func:`ashgriz_poo_reflexive_we`."""
+    D = size_ratio
+    x = np.asarray(x, float)
+    tau = (1 - x) * (1 + D)
+    phi_s = np.where(tau > D, 1 - (2 * D - tau) ** 2 * (D + tau) / (4 * D**3), tau**2 * (3 * D - tau) / (4 * D**3))
+    phi_l = np.where(tau > 1, 1 - (2 - tau) ** 2 * (1 + tau) / 4, tau**2 * (3 - tau) / 4)
+    num = 4 * (1 + D**3) ** 2 * np.sqrt(3 * (1 + D) * (1 - x) * (D**3 * phi_s + phi_l))
+    den = D**2 * ((1 + D**3) - (1 - x**2) * (phi_s + D**3 * phi_l))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return num / den
+
+
+def study_points(study, D, sigma, rho):
+    """From a ``sphframe study --metric collision`` dataset whose varied keys are the two groups'
+    ``velocity`` (with the end time) and ``center``: per case ``(We, x, outcome code, label)`` with
+    :math:`We = \\rho U^2 D/\\sigma` (U = |u_A - u_B|) and :math:`x = b/D` (b = the centres' offset
+    across the motion)."""
+    import json
+
+    vdims = [d for d in study["outcome"].dims if d != "repeat"]
+    vel = [d for d in vdims if "velocity" in d][0]
+    cen = [d for d in vdims if "center" in d][0]
+    pts = []
+    for i, vtxt in enumerate(study[vel].values):
+        va = np.asarray(json.loads(str(vtxt)), float)
+        U = 2.0 * float(np.linalg.norm(va))  # the groups move with opposite velocities
+        for j, ctxt in enumerate(study[cen].values):
+            ca = np.asarray(json.loads(str(ctxt)), float)
+            b = 2.0 * abs(float(ca[1]))
+            code = float(study["outcome"].isel({vel: i, cen: j, "repeat": 0}))
+            pts.append((rho * U * U * D / sigma, b / D, code, f"U={U:.3g}"))
+    return pts
+
+
+def plot_outcome_map(points, path, marks=(), title=None):
+    """Outcome of each case on the (x, We) plane with the Ashgriz & Poo (1990) boundaries (PNG).
+    ``points``: ``(We, x, code, label)``; ``marks``: ``(We, x, text)`` drawn as stars (e.g. the seed's case)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    style = {0: ("o", "C2", "coalescence"), 1: ("s", "C0", "reflexive separation"), 2: ("^", "C3", "stretching separation")}
+    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    xs = np.linspace(0.02, 0.999, 300)
+    ax.plot(xs, ashgriz_poo_stretching_we(xs), "k-", lw=1.2, label="A&P (1990): stretching separation above")
+    xr_ = np.linspace(0.0, 0.24, 100)
+    wr = ashgriz_poo_reflexive_we(xr_)
+    ok = wr > 0
+    ax.plot(xr_[ok], wr[ok], "k--", lw=1.2, label="A&P (1990): reflexive separation above")
+    seen = set()
+    for We, x, code, _ in points:
+        if not np.isfinite(code):
+            ax.plot(x, We, "x", color="0.5", ms=8, label=None if "failed" in seen else "failed")
+            seen.add("failed")
+            continue
+        mk, col, lab = style[int(code)]
+        ax.plot(x, We, mk, color=col, ms=9, mec="k", label=None if lab in seen else lab)
+        seen.add(lab)
+    for We, x, text in marks:
+        ax.plot(x, We, "*", color="gold", ms=16, mec="k")
+        ax.annotate(text, (x, We), fontsize=8, xytext=(-6, 8), textcoords="offset points", ha="right")
+    ax.set_yscale("log")
+    ax.set_ylim(0.2, 100)
+    ax.set_xlim(-0.05, 1.08)
+    ax.set_xlabel("impact parameter x = b/D")
+    ax.set_ylabel(r"We = $\rho U^2 D/\sigma$")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper left")
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -190,34 +190,40 @@ def rotation_series(ds, groups=None, contact_distance=None):
 
 def plot_rotation(series, path, title=None, marks=(230.0,)):
     """Angle against time for the principal axis, the material line and the integral of L/I (degrees),
-    with the contact time and the times ``marks`` (default t = 230) drawn (PNG)."""
+    with the contact time and the times ``marks`` (default t = 230) drawn (PNG).  ``series``: one
+    :func:`rotation_series` result, or a list of ``(panel title, result)`` for panels side by side."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    t = series["time"]
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for key, lab, st in (("axis_angle", "principal axis (shape)", "C0-"),
-                         ("line_angle", "material line (drop centres)", "C1-"),
-                         ("theta_omega", r"$\int L/I\,dt$ (rigid rotation)", "C2-")):
-        ax.plot(t, np.degrees(series[key]), st, label=lab)
-    for y in (180, 360):
-        ax.axhline(np.sign(np.degrees(series["theta_omega"][-1]) or 1) * y, color="0.6", lw=0.7, ls=":")
-    tc = series.get("contact_time")
-    if tc is not None and np.isfinite(tc):
-        ax.axvline(tc, color="k", lw=0.8, ls="--", label=f"contact t = {tc:.3g}")
-    for tm in marks:
-        ax.axvline(tm, color="0.4", lw=0.8, ls="-.")
-        for key, col in (("axis_angle", "C0"), ("line_angle", "C1"), ("theta_omega", "C2")):
-            val = np.degrees(np.interp(tm, t, series[key]))
-            ax.annotate(f"{val:.0f}°", (tm, val), color=col, fontsize=8, xytext=(4, 2), textcoords="offset points")
-    ax.set_xlabel("t")
-    ax.set_ylabel("angle turned since t = 0 [degrees]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    if title:
-        ax.set_title(title, fontsize=10)
+    panels = series if isinstance(series, list) else [(title, series)]
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 4.5), squeeze=False)
+    for ax, (ptitle, s) in zip(axes[0], panels):
+        t = s["time"]
+        for key, lab, st in (("axis_angle", "principal axis (shape)", "C0-"),
+                             ("line_angle", "material line (drop centres)", "C1-"),
+                             ("theta_omega", r"$\int L/I\,dt$ (rigid rotation)", "C2-")):
+            ax.plot(t, np.degrees(s[key]), st, label=lab)
+        sign = -1.0 if s["theta_omega"][-1] < 0 else 1.0
+        for y in (180, 360):
+            ax.axhline(sign * y, color="0.6", lw=0.7, ls=":")
+        tc = s.get("contact_time")
+        if tc is not None and np.isfinite(tc):
+            ax.axvline(tc, color="k", lw=0.8, ls="--", label=f"contact t = {tc:.3g}")
+        for tm in marks:
+            if tm > t[-1]:
+                continue
+            ax.axvline(tm, color="0.4", lw=0.8, ls="-.")
+            for key, col in (("axis_angle", "C0"), ("line_angle", "C1"), ("theta_omega", "C2")):
+                val = np.degrees(np.interp(tm, t, s[key]))
+                ax.annotate(f"{val:.0f}°", (tm, val), color=col, fontsize=8, xytext=(4, 2), textcoords="offset points")
+        ax.set_xlabel("t")
+        ax.set_ylabel("angle turned since t = 0 [degrees]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+        if ptitle:
+            ax.set_title(ptitle, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -95,3 +95,13 @@ def test_from_netcdf_carries_the_source_runs_spacing(tmp_path):
     with netCDF4.Dataset(src, "a") as ds:  # a file from before the attribute: the estimate
         ds.delncattr("particle_spacing")
     assert build_from_file(coll, base).context.dp == pytest.approx(median, rel=1e-12)
+
+
+def test_ashgriz_poo_boundaries_match_the_reference_script():
+    """Against /work/shared/reference/ashgriz_poo_output.txt (Delta = 1)."""
+    from sphframe.analysis.collision import ashgriz_poo_reflexive_we, ashgriz_poo_stretching_we
+
+    x = np.array([0.0, 0.1, 0.2, 0.5, 0.7, 0.9, 0.95])
+    np.testing.assert_allclose(ashgriz_poo_reflexive_we(x[:3]), [18.67, 30.51, 73.47], atol=0.006)
+    np.testing.assert_allclose(ashgriz_poo_stretching_we(x[1:]), [687.17, 167.78, 22.17, 7.93, 1.47, 0.53], atol=0.006)
+    assert ashgriz_poo_reflexive_we(0.5) < 0  # not applicable off centre
