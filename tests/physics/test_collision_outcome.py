@@ -87,6 +87,13 @@ def test_from_netcdf_carries_the_source_runs_spacing(tmp_path):
     median = float(np.median(m / rho) ** 0.5)
     assert abs(median - 0.75) > 1e-3  # the frame itself would give another dp
 
+    from typer.testing import CliRunner
+
+    from sphframe.cli.app import app
+
+    res = CliRunner().invoke(app, ["plot", str(src), "--rotation", "-o", str(tmp_path / "r.png")], catch_exceptions=False)
+    assert res.exit_code == 2 and "a material line needs two" in res.output and "Traceback" not in res.output
+
     coll = root / "scenarios" / "binary_collision.yaml"
     base = [f"particles.{k}.initial_condition.path={src}" for k in (0, 1)]
     assert build_from_file(coll, base).context.dp == pytest.approx(0.75, abs=1e-12)

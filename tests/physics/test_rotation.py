@@ -130,3 +130,14 @@ def test_off_centre_collision_rotates_with_the_sign_of_its_angular_momentum(tmp_
     assert s["contact_time"] < 12.0  # they met (gap within the support 3)
     # the run carries its spacing for a later from_netcdf
     assert ds.attrs["particle_spacing"] == pytest.approx(0.75)
+    # the CLI: analyze prints the rotation columns, plot --rotation draws them
+    from typer.testing import CliRunner
+
+    from sphframe.cli.app import app
+
+    res = CliRunner().invoke(app, ["analyze", str(out), "--every", "4"], catch_exceptions=False)
+    assert res.exit_code == 0, res.output
+    assert "line_deg" in res.output and "contact (gap <= 3) at t =" in res.output
+    png = tmp_path / "rot.png"
+    res = CliRunner().invoke(app, ["plot", str(out), "--rotation", "-o", str(png)], catch_exceptions=False)
+    assert res.exit_code == 0 and png.stat().st_size > 1000, res.output
