@@ -5,8 +5,10 @@ one or more runs of scenarios/binary_collision.yaml; writes the figure with one 
         "U = 0.26 (seed)=coll_U026_bD.nc" "U = 1.04=coll_U104_bD.nc"
 
 Prints, per run: the contact time (groups within the kernel support h = 3), the angles turned by
-t = 230 and in the 230 after contact, the outcome of the last frame, and the rigid-rotation periods
-2 pi I / L of a merged disk (I = M R_m^2 / 2, R_m = sqrt(2) R) and of two touching disks.
+t = 230, in the 230 after contact and before contact, the outcome of the last frame, the rigid-rotation
+periods 2 pi I / |L| of a merged disk (I = M R_m^2 / 2, R_m = sqrt(2) R) and of two touching disks
+(I = 3 M R^2 / 2), the orbital share of the angular momentum and the principal axis minus the
+material line over time.
 """
 import math
 import sys
@@ -16,7 +18,7 @@ import xarray as xr
 
 from sphframe.analysis import drops
 from sphframe.analysis.collision import classify_collision
-from sphframe.analysis.rotation import angle_between, group_masks, rotation_series, plot_rotation
+from sphframe.analysis.rotation import angle_between, group_masks, orbital_fraction, plot_rotation, rotation_series
 
 panels = []
 for arg in sys.argv[2:]:
@@ -46,5 +48,13 @@ for arg in sys.argv[2:]:
             row.append("    n/a")
         print(f"  {name:15s} by t = 230: {row[0]} deg; by t = {min(290.0, t[-1]):g}: {row[1]} deg; "
               f"contact .. contact + 230: {row[2]} deg")
+    if np.isfinite(tc):
+        print(f"  before contact: material line {np.degrees(angle_between(t, s['line_angle'], t[0], tc)):.1f} deg, "
+              f"int L/I {np.degrees(angle_between(t, s['theta_omega'], t[0], tc)):.1f} deg")
+    ks = range(0, len(t), max(1, len(t) // 10))
+    print("  orbital share of L (drop centres' orbit / total): " + " ".join(
+        f"t={t[k]:g}: {orbital_fraction(ds['x'].values[k], ds['v'].values[k], m, a, b):.2f}" for k in ks))
+    print("  principal axis minus material line: " + " ".join(
+        f"t={t[k]:g}: {np.degrees(s['axis_angle'][k] - s['line_angle'][k]):.0f}" for k in ks))
     panels.append((f"{label} (contact t = {tc:.3g})", s))
 print("wrote", plot_rotation(panels, sys.argv[1]))

@@ -92,7 +92,7 @@ METRICS: dict[str, Metric] = {
     "collision": Metric(
         "collision", "sphframe.analysis.collision:collision_metric", ("outcome", "n_fragments", "separation", "receding"),
         "outcome", "binary drop collision: outcome of the last state, 0 coalescence, 1 reflexive separation, 2 "
-        "stretching separation; fragments, signed separation along the impact axis, receding (1) or not "
+        "stretching separation, 3 lateral separation (across the impact axis); fragments, signed separation along the impact axis, receding (1) or not "
         "(sphframe.analysis.collision.collision_metric); choose it with --metric collision"),
     "none": Metric("none", None, (), "", "no error metric: cost only"),
 }
@@ -123,7 +123,7 @@ LONG_NAMES = {
     "l1_velocity": "L1 error of the velocity on [0, 1]",
     "l1_pressure": "L1 error of the pressure on [0, 1]",
     "error": "why the case failed (empty when it ran)",
-    "outcome": "collision outcome: 0 coalescence, 1 reflexive separation, 2 stretching separation",
+    "outcome": "collision outcome: 0 coalescence, 1 reflexive separation, 2 stretching separation, 3 lateral separation",
     "n_fragments": "fragments with at least 10 % of the particles at the end",
     "separation": "distance of drop A's fragment beyond drop B's along the relative velocity (negative: reflexive)",
     "receding": "1 when the two largest fragments move apart at the end",

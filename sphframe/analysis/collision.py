@@ -20,7 +20,10 @@ and :math:`F_B`, are compared along the unit relative velocity
 .. math:: s = (\mathbf x_{cm}^{F_A} - \mathbf x_{cm}^{F_B}) \cdot \hat u
 
 :math:`s < 0` (A's fragment still behind B's, where A came from) is reflexive separation, :math:`s > 0`
-(A's fragment has passed B's) stretching separation.  Whether the fragments are moving apart,
+(A's fragment has passed B's) stretching separation; fragments that separate more than 60 degrees
+off the impact axis, :math:`|s| < |\mathbf x^{F_A} - \mathbf x^{F_B}|/2` (a head-on merged drop that
+spreads across the axis and splits sideways, not one of Ashgriz & Poo's classes), are
+``lateral_separation``.  Whether the fragments are moving apart,
 :math:`(\mathbf v^{F_A} - \mathbf v^{F_B})\cdot(\mathbf x^{F_A} - \mathbf x^{F_B}) > 0`, is returned as
 ``receding`` (two fragments still approaching are a collision that has not finished).
 """
@@ -31,7 +34,7 @@ import numpy as np
 from .drops import clusters
 
 #: outcome names and the numeric codes a study records
-OUTCOMES = {"coalescence": 0, "reflexive_separation": 1, "stretching_separation": 2}
+OUTCOMES = {"coalescence": 0, "reflexive_separation": 1, "stretching_separation": 2, "lateral_separation": 3}
 
 
 def classify_collision(x, v, m, in_a, u_rel, link, min_fraction=0.1):
@@ -66,7 +69,10 @@ def classify_collision(x, v, m, in_a, u_rel, link, min_fraction=0.1):
     dx = cm(f1, x) - cm(f2, x)
     dv = cm(f1, v) - cm(f2, v)
     s = float(dx @ u)
-    kind = "stretching_separation" if s > 0 else "reflexive_separation"
+    if abs(s) < 0.5 * float(np.linalg.norm(dx)):  # more than 60 degrees off the impact axis: sideways
+        kind = "lateral_separation"
+    else:
+        kind = "stretching_separation" if s > 0 else "reflexive_separation"
     out.update(outcome=kind, code=OUTCOMES[kind], separation=s, receding=bool(dv @ dx > 0))
     return out
 
@@ -176,7 +182,8 @@ def plot_outcome_map(points, path, marks=(), title=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    style = {0: ("o", "C2", "coalescence"), 1: ("s", "C0", "reflexive separation"), 2: ("^", "C3", "stretching separation")}
+    style = {0: ("o", "C2", "coalescence"), 1: ("s", "C0", "reflexive separation"), 2: ("^", "C3", "stretching separation"),
+             3: ("D", "C4", "lateral separation (across the impact axis)")}
     fig, ax = plt.subplots(figsize=(7.0, 5.0))
     xs = np.linspace(0.02, 0.999, 300)
     ax.plot(xs, ashgriz_poo_stretching_we(xs), "k-", lw=1.2, label="A&P (1990): stretching separation above")

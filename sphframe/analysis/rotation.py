@@ -112,6 +112,29 @@ def principal_axis_angle(xs, m):
     return _unwrap_from_first(0.5 * np.arctan2(2 * ixy, ixx - iyy), period=math.pi)
 
 
+def orbital_fraction(x, v, m, a, b):
+    r"""Share of the angular momentum (2D, about the centre of mass) carried by the orbital motion of
+    the centres of mass of the particle sets ``a`` and ``b``:
+
+    .. math:: \frac{\sum_{g\in\{a,b\}} M_g (\mathbf x_g - \mathbf x_{cm}) \times \mathbf v_g}
+                    {\sum_i m_i (\mathbf x_i - \mathbf x_{cm}) \times \mathbf v_i}
+
+    1 while two drops move as points (before contact), 0 when all the angular momentum is in motion
+    about their own centres (spin, internal circulation), when the material line stops turning.
+    Reference: Koenig's decomposition of angular momentum, e.g. Goldstein, Classical Mechanics, sec. 1.2."""
+    x, v, m = np.asarray(x, float), np.asarray(v, float), np.asarray(m, float)
+    c = centre_of_mass(x, m)
+    r = x - c
+    total = float(np.sum(m * (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])))
+    orb = 0.0
+    for g in (np.asarray(a), np.asarray(b)):
+        mg = m[g].sum()
+        rg = (m[g, None] * x[g]).sum(0) / mg - c
+        vg = (m[g, None] * v[g]).sum(0) / mg
+        orb += mg * (rg[0] * vg[1] - rg[1] * vg[0])
+    return orb / total
+
+
 def min_distance(xa, xb):
     """Smallest distance between a particle of set ``xa`` (Na, d) and one of ``xb`` (Nb, d)
     (exact; blocks of ``xa`` against all of ``xb``)."""

@@ -112,3 +112,10 @@ def test_ashgriz_poo_boundaries_match_the_reference_script():
     np.testing.assert_allclose(ashgriz_poo_reflexive_we(x[:3]), [18.67, 30.51, 73.47], atol=0.006)
     np.testing.assert_allclose(ashgriz_poo_stretching_we(x[1:]), [687.17, 167.78, 22.17, 7.93, 1.47, 0.53], atol=0.006)
     assert ashgriz_poo_reflexive_we(0.5) < 0  # not applicable off centre
+
+
+def test_fragments_across_the_impact_axis_are_lateral_separation():
+    # a head-on merged drop that spread across the axis and split sideways
+    x, v, m, a = _config([((0.3, 8), (0, 0.4), 0.5), ((-0.3, -8), (0, -0.4), 0.5)])
+    r = classify_collision(x, v, m, a, U, link=1.5)
+    assert r["outcome"] == "lateral_separation" and r["code"] == OUTCOMES["lateral_separation"] and r["receding"]

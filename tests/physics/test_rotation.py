@@ -141,3 +141,19 @@ def test_off_centre_collision_rotates_with_the_sign_of_its_angular_momentum(tmp_
     png = tmp_path / "rot.png"
     res = CliRunner().invoke(app, ["plot", str(out), "--rotation", "-o", str(png)], catch_exceptions=False)
     assert res.exit_code == 0 and png.stat().st_size > 1000, res.output
+
+
+def test_orbital_fraction_separates_orbit_from_spin():
+    x0, m = _disk(n=11)
+    a = np.arange(len(x0))
+    b = a + len(x0)
+    x = np.vstack([x0 + [-3.0, 0.0], x0 + [3.0, 0.0]])
+    mm = np.concatenate([m, m])
+    orbit = np.vstack([np.tile([0.0, -0.5], (len(x0), 1)), np.tile([0.0, 0.5], (len(x0), 1))])  # translating disks
+    spin = np.vstack([0.2 * np.stack([-x0[:, 1], x0[:, 0]], 1)] * 2)  # each disk spinning about its centre
+    assert rot.orbital_fraction(x, orbit, mm, a, b) == pytest.approx(1.0, abs=1e-12)
+    assert abs(rot.orbital_fraction(x, spin + [0.0, 0.0], mm, a, b)) < 1e-12
+    # both: the orbital share is L_orbit / (L_orbit + L_spin), Koenig's decomposition
+    Lo = 2 * len(x0) * 3.0 * 0.5
+    Ls = 2 * 0.2 * np.sum((x0 * x0).sum(1))
+    assert rot.orbital_fraction(x, orbit + spin, mm, a, b) == pytest.approx(Lo / (Lo + Ls), rel=1e-12)
