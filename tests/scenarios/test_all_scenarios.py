@@ -11,7 +11,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 FILES = sorted(p for p in (ROOT / "scenarios").glob("*.yaml"))
 
 # scenarios that need an earlier run's output are run after it, by their own tests
-NEEDS_INPUT = {"binary_collision.yaml", "capillary_oscillation.yaml"}
+NEEDS_INPUT = {"binary_collision.yaml", "binary_collision_map.yaml", "capillary_oscillation.yaml"}
 RUNNABLE = [p for p in FILES if p.name not in NEEDS_INPUT]
 
 
