@@ -6,7 +6,7 @@ of scenarios/binary_collision_map.yaml, with the Ashgriz & Poo (1990) boundaries
 
 (D = 2 R_eq and the central density of the 16 x 16 drop, drop16.nc at t = 150; sigma: the seed's 7.1.)
 The seed's case is drawn at We = rho U^2 D / sigma with its own drop (rho 1.831, D 37.6, U 0.26,
-x = 36/37.6), and, for comparison, with U = 1.04 (0.52 per drop).
+x = 36/37.6), and, for comparison, with U = 0.52 and 1.04 (seed resolution, all coalesce).
 """
 import argparse
 
@@ -28,6 +28,7 @@ for path in a.studies:
 for We, x, code, lab in pts:
     print(f"We = {We:7.3f}  x = {x:4.2f}  {lab:10s}  outcome {code}")
 seed = lambda U: 1.831 * U * U * 37.6 / 7.1  # noqa: E731
-marks = [(seed(0.26), 36 / 37.6, "seed (U = 0.26)"), (seed(1.04), 36 / 37.6, "U = 1.04")]
+marks = [(seed(0.26), 36 / 37.6, "seed (U = 0.26)"), (seed(0.52), 36 / 37.6, "U = 0.52"),
+         (seed(1.04), 36 / 37.6, "U = 1.04")]
 print("wrote", plot_outcome_map(pts, a.png, marks=marks,
                                 title=f"16x16 drops (D = {a.D:g}), sigma = {a.sigma:g}; {ds.attrs.get('machine', '')[:40]}"))

@@ -184,7 +184,7 @@ def plot_outcome_map(points, path, marks=(), title=None):
 
     style = {0: ("o", "C2", "coalescence"), 1: ("s", "C0", "reflexive separation"), 2: ("^", "C3", "stretching separation"),
              3: ("D", "C4", "lateral separation (across the impact axis)")}
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    fig, ax = plt.subplots(figsize=(9.5, 5.0))
     xs = np.linspace(0.02, 0.999, 300)
     ax.plot(xs, ashgriz_poo_stretching_we(xs), "k-", lw=1.2, label="A&P (1990): stretching separation above")
     xr_ = np.linspace(0.0, 0.24, 100)
@@ -209,7 +209,7 @@ def plot_outcome_map(points, path, marks=(), title=None):
     ax.set_xlabel("impact parameter x = b/D")
     ax.set_ylabel(r"We = $\rho U^2 D/\sigma$")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
