@@ -215,6 +215,9 @@ class FrameWriter:
         ds.dim = sim.dim
         ds.n_particles = sim.n
         ds.smoothing_length = sim.kernel.h
+        dp = getattr(sim.context, "dp", None)
+        if dp:  # the initial spacing, read back by from_netcdf (a reused drop keeps its artificial-stress dp)
+            ds.particle_spacing = float(dp)
         ds.evolved = ",".join(f"{s}:{r}" for s, r in sim.evolved)
         fc = ds.createVariable("frame_complete", "i1", ("time",))
         fc.units, fc.long_name = "1", "1 once every variable of the frame is written (readers skip other records)"
