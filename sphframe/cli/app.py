@@ -239,6 +239,27 @@ def plot(
     typer.echo(f"wrote {path}")
 
 
+@app.command()
+def export(
+    run_file: str = typer.Argument(..., help="netCDF file written by sphframe run"),
+    fmt: str = typer.Option("vtu", "--format", help="vtu (a .pvd collection of .vtu frames) or xdmf (.xdmf + .h5)"),
+    out_dir: Optional[str] = typer.Option(None, "-o", "--output", help="folder to write into (default: <run>_vtk "
+                                          "beside the run file)"),
+    every: int = typer.Option(1, "--every", min=1, help="export every n-th frame"),
+):
+    """Export a run for ParaView: every per-particle field by name, the group as an integer field."""
+    from ..output.vtk import export as export_run
+
+    ds = _open_run(run_file)
+    stem = os.path.splitext(os.path.basename(run_file))[0]
+    out_dir = out_dir or os.path.join(os.path.dirname(os.path.abspath(run_file)), f"{stem}_vtk")
+    try:
+        paths = export_run(ds, out_dir, fmt=fmt, stem=stem, every=every)
+    except SphframeError as exc:
+        _fail(exc)
+    typer.echo(f"wrote {paths[0]} ({len(paths) - 1} data file{'s' if len(paths) != 2 else ''})")
+
+
 @app.command("surface-tension")
 def surface_tension(
     runs: List[str] = typer.Argument(..., help="three or more drop runs of different sizes"),
