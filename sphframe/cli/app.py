@@ -229,8 +229,12 @@ def plot(
             _fail(ScenarioError(f"--times must be comma-separated numbers, got '{times}'"))
     else:
         sel = [t[-1]]
-    if field not in ds:
-        _fail(ScenarioError(f"field '{field}' is not in {run_file}; fields: {', '.join(sorted(map(str, ds.data_vars)))}",
+    from ..analysis.plot import color_fields
+
+    if field not in color_fields(ds):
+        _fail(ScenarioError(f"cannot colour the particles of {run_file} by '{field}'"
+                            f"{' (no value per particle)' if field in ds else ' (not in the file)'}; fields: "
+                            f"{', '.join(color_fields(ds))} (vectors by magnitude, tensors by Frobenius norm)",
                             path="--color"))
     try:
         path = particles(ds, sel, field=field, path=output, title=ds.attrs.get("title"))
