@@ -65,8 +65,9 @@ def sphframe_register_initial_conditions():
     from .initial_conditions.from_netcdf import FromNetCDF
     from .initial_conditions.sine_temperature import SineTemperature
     from .initial_conditions.taylor_green import TaylorGreenVortex
+    from .initial_conditions.hydrostatic import HydrostaticLattice
 
-    return [Lattice, TaylorGreenVortex, FromNetCDF, SineTemperature]
+    return [Lattice, TaylorGreenVortex, FromNetCDF, SineTemperature, HydrostaticLattice]
 
 
 @hookimpl

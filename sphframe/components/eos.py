@@ -74,6 +74,12 @@ class EquationOfState(Operation):
         return self.U_of(rho, T)
 
     # -- the thermodynamic contract (used by the builder, heat conduction and the analysis) ----------
+    def density_of_pressure(self, p, T=None):
+        """The density at pressure ``p`` (and temperature ``T`` for an EOS that depends on it), as an
+        array: the exact inverse of the pressure relation, for initial states given by their pressure
+        (``hydrostatic_lattice``).  Default: None, the EOS has no such inverse (the caller refuses)."""
+        return None
+
     def heat_capacity(self) -> float | None:
         """Specific heat at constant volume :math:`c_v = (\\partial U/\\partial T)_\\rho` (per unit
         mass), or None when the EOS has no temperature (a barotropic EOS).  Heat conduction uses it

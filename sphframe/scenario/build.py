@@ -156,11 +156,11 @@ def resolve(plan: Plan) -> Plan:
     plan.kernel = ctx.kernel = _make(plan, "kernel", sc.kernel, "kernel")
     plan.boundaries = [_make(plan, "boundary", b, f"boundaries[{k}]") for k, b in enumerate(sc.boundaries)]
     ctx.periodic = plan.periodic = _periodic_axes(plan)
+    if sc.equation_of_state is not None:  # before the particles: an initial condition may invert the EOS
+        plan.eos = ctx.eos = _make(plan, "equation_of_state", sc.equation_of_state, "equation_of_state")
     _initial_particles(plan)
     check_particle_count(plan)
     _solid_particles(plan)
-    if sc.equation_of_state is not None:
-        plan.eos = _make(plan, "equation_of_state", sc.equation_of_state, "equation_of_state")
     plan.terms = [_make(plan, "term", t, f"terms[{k}]") for k, t in enumerate(sc.terms)]
     plan.integrator = _make(plan, "integrator", sc.integrator, "integrator")
     ctx.eos = plan.eos

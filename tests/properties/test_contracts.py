@@ -71,6 +71,8 @@ EXAMPLES: dict[str, dict] = {
     "boundary": {"free": {"axes": [0]}, "periodic": {"axes": [0]}, "no_slip_wall": {"axes": [1]}},
     "initial_condition": {"from_netcdf": {"path": "state.nc"},
                           "lattice": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "spacing": 0.1, "density": 1.0},
+                          "hydrostatic_lattice": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "spacing": 0.1,
+                                                  "density": 1.0, "gravity": 1.0},
                           # defaults fill the domain's box; the variant gives its own box, axis and modes
                           "sine_temperature": [{}, {"n_per_side": [8, 4], "lower": [0.0, 0.0], "upper": [2.0, 1.0],
                                                     "axis": 1, "modes": 2, "amplitude": -0.2}]},

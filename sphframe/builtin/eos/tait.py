@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+import numpy as np
 from numba import njit
 from pydantic import Field
 
@@ -63,6 +64,16 @@ class Tait(EquationOfState):
     pressure = staticmethod(pressure)
     sound_speed = staticmethod(sound_speed)
     density = staticmethod(density)
+
+    def density_of_pressure(self, p, T=None):
+        """Exact inverse of the Tait relation, :math:`\\rho = \\rho_0 [(p - p_b)/B + 1]^{1/\\gamma}`; a
+        pressure at or below :math:`p_b - B` has no density (``ValueError``).  ``T`` is ignored."""
+        rho0, _, gamma, B, pb = self.constants()
+        s = (np.asarray(p, dtype=float) - pb) / B + 1.0
+        if np.any(s <= 0):
+            raise ValueError(f"a pressure of {float(np.min(p)):.6g} is below the Tait limit p_background - B = "
+                             f"{pb - B:.6g}: it has no density")
+        return rho0 * s ** (1.0 / gamma)
 
     def constants(self):
         p = self.params

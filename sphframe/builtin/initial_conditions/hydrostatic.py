@@ -1,0 +1,66 @@
+"""Hydrostatic lattice: a liquid at rest under gravity, its pressure and density set from the depth."""
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from .lattice import Lattice, LatticeParams
+
+
+class HydrostaticParams(LatticeParams):
+    gravity: float = Field(gt=0, description="magnitude g of the gravity acting along -y (2D) / -z (3D); the same as "
+                           "the scene's body_force", json_schema_extra={"units": "length time-2"})
+    surface: float | None = Field(None, description="height H of the free surface (default: the region's upper "
+                                  "bound on the vertical axis)", json_schema_extra={"units": "length"})
+
+    @model_validator(mode="after")
+    def _hydro(self):
+        if self.density is None:
+            raise ValueError("hydrostatic_lattice needs 'density' (the reference density rho0), not 'mass'")
+        return self
+
+
+class HydrostaticLattice(Lattice):
+    """A lattice of liquid at rest in hydrostatic equilibrium under gravity g along the vertical axis
+    (y in 2D, z in 3D) below a free surface at height H:
+
+    .. math:: p_i = \\rho_0 g (H - y_i), \\qquad \\rho_i = \\rho(p_i), \\qquad m_i = \\rho_i \\Delta^d
+
+    with :math:`\\rho(p)` the exact inverse of the scene's equation of state
+    (``EquationOfState.density_of_pressure``; Tait: :math:`\\rho_0 [p/B + 1]^{1/\\gamma}`).  The masses
+    follow the density, so summation density recovers :math:`\\rho_i` inside the liquid.  The lattice
+    is that of ``lattice`` (same parameters, ``density`` = :math:`\\rho_0`); velocities start at zero
+    unless given.  Without it a liquid released at uniform density starts with zero pressure and
+    falls into its hydrostatic state through a pressure wave (the initial shock).
+
+    Reference: Monaghan (1994) JCP 110, 399 (hydrostatic start of weakly compressible SPH);
+    Adami, Hu & Adams (2012) JCP 231, 7057 (hydrostatic tank test).
+    """
+
+    name: ClassVar[str] = "hydrostatic_lattice"
+    reference: ClassVar[str] = "Monaghan (1994) JCP 110, 399; Adami, Hu & Adams (2012) JCP 231, 7057"
+    Params = HydrostaticParams
+    writes: ClassVar[tuple] = ("x", "v", "m", "rho", "T", "U")
+
+    def generate(self, context) -> dict:
+        p = self.params
+        eos = context.eos
+        if eos is None:
+            raise ValueError("hydrostatic_lattice needs an equation_of_state to turn the pressure into a density")
+        out = super().generate(context)
+        dim = context.dim
+        if dim < 2:
+            raise ValueError("hydrostatic_lattice needs at least two dimensions (gravity along y or z)")
+        lo, hi, _, sp = self._geometry(dim)
+        H = float(hi[-1]) if p.surface is None else float(p.surface)
+        pressure = p.density * p.gravity * (H - out["x"][:, -1])
+        rho = eos.density_of_pressure(pressure, out.get("T"))
+        if rho is None:
+            raise ValueError(f"equation of state '{eos.name}' gives no density of a pressure "
+                             f"(density_of_pressure), which hydrostatic_lattice needs; use one that does (tait)")
+        rho = np.asarray(rho, dtype=float)
+        out["rho"] = rho
+        out["m"] = rho * float(np.prod(sp))
+        return out
