@@ -96,6 +96,10 @@ class NoSlipWallParams(BoundaryParams):
     max_ratio: float = Field(
         4.0, gt=0, description="cap on d_w / <d_f> in the linear extrapolation (Morris et al. 1997 cap their "
         "pairwise ratio similarly)")
+    condition: Literal["no_slip", "free_slip"] = Field(
+        "no_slip", description="'no_slip': the extrapolated wall velocity above; 'free_slip': "
+        "the wall particles take the fluid's Shepard-averaged tangential velocity and only the normal component "
+        "is extrapolated as for no slip (Adami et al. 2012, sec. 2.3), so the wall exerts no shear stress")
     acceleration: list[float] | None = Field(
         None, description="body acceleration g in the wall-pressure extrapolation (default: the sum of the scene's "
         "accelerations of the scene's body-force terms)", json_schema_extra={"units": "length time-2"})
@@ -147,6 +151,11 @@ class NoSlipWall(Boundary):
     for walls moving in their own plane the difference cancels along the wall).  Wall particles
     with no fluid neighbour keep :math:`v_{\\rm wall}` and their own pressure.  A wall moves only
     tangentially (``velocity``), so the Couette problem is a moving wall with fixed particles.
+
+    Free-slip walls (``condition: free_slip``): the tangential components of :math:`\\tilde v_w` are :math:`\\bar v_w`
+    itself, only the normal component is extrapolated as above (Adami et al. 2012, sec. 2.3: for a
+    free-slip wall the viscous term sees the fluid's tangential velocity), so the wall transmits no
+    shear stress; the pressure is the same as for no slip.  At a corner the normal is the later axis's.
 
     Thermal walls: the wall particles take every other state of the initial conditions (internal
     energy, temperature, ...) at the fluid's median initial value and keep it (their rates are
@@ -288,6 +297,15 @@ class NoSlipWall(Boundary):
                 g += np.asarray(acc, float)
         return g
 
+    def _free_slip(self, v, vf, has) -> None:
+        """Free slip: the tangential components of the wall velocity are the fluid's Shepard average
+        :math:`\\bar v_w` (no velocity jump across the face, so no shear), the normal component (along
+        the wall particle's face axis) keeps the no-slip extrapolation (no penetration)."""
+        rows = np.arange(len(v))
+        normal = v[rows, self._face_axis].copy()
+        v[has] = vf[has]
+        v[rows, self._face_axis] = normal
+
     def prepare(self, sim, ready) -> None:
         if not hasattr(self, "_solid"):  # first call: what stays fixed for the run
             self._g = self._acceleration(sim)
@@ -321,6 +339,8 @@ class NoSlipWall(Boundary):
         else:
             ratio = np.minimum(self._d_w / np.maximum(sd / Sd, 1e-300), self.params.max_ratio)
         v[:] = np.where(has[:, None], self._v_wall - ratio[:, None] * (vf - self._v_wall), self._v_wall)
+        if self.params.condition == "free_slip":
+            self._free_slip(v, vf, has)
         if not have_p:
             return
         p = (sp + sg) / Sd
