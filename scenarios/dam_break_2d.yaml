@@ -1,0 +1,26 @@
+# 2D dam break: collapse of a water column of width L and height H = 2L on a dry horizontal floor
+# (Martin & Moyce 1952, n^2 = H/L = 2), in a tank 5L long with free-slip walls.  Reduced units: L = 1,
+# g = 1, rho0 = 1; Tait with c0 = 10 sqrt(g H) = 14.14; hydrostatic start (hydrostatic_lattice).
+# The surge front Z = x_front/L against T = t sqrt(2 g/L) is compared with Martin & Moyce's
+# measurements in docs/engineering.md (sphframe.analysis.dam_break.surge_front).  T = 3 is t = 2.12.
+# This file: spacing L/20 (800 fluid particles); tests/physics/test_dam_break_2d.py runs it at L/10.
+sphframe: 1
+name: dam_break_2d
+description: 2D dam break of an H = 2L column (Martin & Moyce 1952)
+domain: {dim: 2, bounds: [[0.0, 5.0], [0.0, 3.0]]}
+boundaries:
+  - {name: no_slip_wall, axes: [x, y], condition: free_slip}   # the top wall is far above the water
+particles:
+  - group: water
+    initial_condition: {name: hydrostatic_lattice, lower: [0.0, 0.0], upper: [1.0, 2.0], spacing: 0.05,
+                        density: 1.0, gravity: 1.0}
+kernel: {name: quintic_spline, h: 0.05}
+equation_of_state: {name: tait, rho0: 1.0, c0: 14.142135623730951, gamma: 7.0}
+terms:
+  - {name: continuity_density}
+  - {name: pressure_gradient}
+  - {name: monaghan_artificial_viscosity, alpha: 0.1, beta: 0.0}
+  - {name: body_force, acceleration: [0.0, -1.0]}
+integrator: {name: leapfrog, dt: {cfl: 0.25}}
+run: {end_time: 2.2}
+output: {path: dam_break_2d.nc, every: 0.05}
