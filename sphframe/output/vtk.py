@@ -103,7 +103,12 @@ def export(ds, out_dir: str, fmt: str = "vtu", stem: str = "run", every: int = 1
                                 path="--format") from None
     if "x" not in ds or "time" not in ds.dims:
         raise ScenarioError("the dataset has no particle positions over time ('x' with a 'time' dimension)")
-    os.makedirs(out_dir, exist_ok=True)
+    if int(ds.sizes["time"]) == 0:
+        raise ScenarioError("the run file has no complete frame to export")
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as exc:
+        raise ScenarioError(f"cannot make the export folder '{out_dir}' ({exc})", path="--output") from None
     n = int(ds.sizes["particle"])
     cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
     times = np.asarray(ds["time"].values, dtype=np.float64)

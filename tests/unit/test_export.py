@@ -117,6 +117,9 @@ def test_xdmf_reads_back_exactly(which, request, tmp_path):
 def test_unknown_format_and_missing_meshio_are_user_errors(run3d, tmp_path, monkeypatch):
     res = invoke("export", run3d, "--format", "vtk9", "-o", tmp_path)
     assert res.exit_code == 2 and "vtu" in res.output and "xdmf" in res.output and "Traceback" not in res.output
+    (tmp_path / "afile").write_text("x")
+    res = invoke("export", run3d, "-o", tmp_path / "afile")
+    assert res.exit_code == 2 and "afile" in res.output and "Traceback" not in res.output, res.output
     import builtins
 
     real = builtins.__import__
