@@ -75,3 +75,10 @@ def sphframe_register_diagnostics():
     from ..analysis.diagnostics import BUILTIN_DIAGNOSTICS
 
     return list(BUILTIN_DIAGNOSTICS)
+
+
+@hookimpl
+def sphframe_validate_simulation(simulation):
+    from .initial_conditions.hydrostatic import check_gravity
+
+    check_gravity(simulation)

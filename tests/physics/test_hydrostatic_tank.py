@@ -55,6 +55,9 @@ def test_hydrostatic_lattice_gives_p_of_depth_and_refuses_an_eos_without_inverse
     with pytest.raises(ScenarioError, match="density_of_pressure") as e:
         build_from_file(str(TANK), SMALL + ["equation_of_state={name: ideal_gas}", "terms.0={name: summation_density}"])
     assert "particles[0].initial_condition" in str(e.value.path)
+    with pytest.raises(ScenarioError, match="body forces add up to") as e:  # gravity of the IC != body_force
+        build_from_file(str(TANK), SMALL + ["particles.0.initial_condition.gravity=9.81"])
+    assert e.value.path == "particles[0].initial_condition.gravity"
 
 
 def test_tank_at_rest_keeps_hydrostatic_pressure_and_uniform_start_rings(tmp_path):

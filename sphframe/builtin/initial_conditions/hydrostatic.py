@@ -64,3 +64,27 @@ class HydrostaticLattice(Lattice):
         out["rho"] = rho
         out["m"] = rho * float(np.prod(sp))
         return out
+
+
+def check_gravity(sim) -> None:
+    """Refuse a scene whose ``hydrostatic_lattice`` gravity differs from the body acceleration of its
+    terms (``Term.body_acceleration``, summed): the start would not be at rest."""
+    from ...errors import ScenarioError
+
+    g = np.zeros(sim.dim)
+    for t in sim.terms:
+        acc = t.body_acceleration() if hasattr(t, "body_acceleration") else None
+        if acc is not None:
+            g += np.asarray(acc, float)
+    for k, part in enumerate(sim.scenario.particles):
+        ic = part.initial_condition
+        if not isinstance(ic, dict) or ic.get("name") != HydrostaticLattice.name:
+            continue
+        want = np.zeros(sim.dim)
+        want[-1] = -float(ic["gravity"])
+        if not np.allclose(g, want, rtol=1e-9, atol=1e-12 * max(1.0, float(ic["gravity"]))):
+            raise ScenarioError(
+                f"hydrostatic_lattice has gravity {float(ic['gravity']):g} along -{'xyz'[sim.dim - 1]}, i.e. an "
+                f"acceleration {want.tolist()}, but the scene's body forces add up to {g.tolist()}; give the "
+                f"same gravity to both (body_force acceleration and the initial condition's 'gravity')",
+                path=f"particles[{k}].initial_condition.gravity")
