@@ -46,8 +46,14 @@ def color_values(ds: xr.Dataset, field: str, k: int) -> tuple[np.ndarray, str]:
     if extra:
         da = np.sqrt((da.astype(float) ** 2).sum(extra))
         label = f"|{field}|" if len(extra) == 1 else f"|{field}| (Frobenius norm)"
-    units = ds[field].attrs.get("units", "")
+    units = _units(ds[field])
     return np.asarray(da.transpose("particle").values, dtype=float), f"{label} [{units}]" if units else label
+
+
+def _units(da) -> str:
+    """The variable's units string, or '' for a dimensionless '1' (reduced units)."""
+    u = str(da.attrs.get("units", ""))
+    return "" if u == "1" else u
 
 
 def wall_groups(ds: xr.Dataset) -> list[int]:
@@ -92,7 +98,7 @@ def particles(ds: xr.Dataset, times, field: str = "rho", path: str = "particles.
     lo, hi = x_all.min(0), x_all.max(0)
     pad = 0.05 * (hi - lo).max()
     s = size if size is not None else max(0.5, 4000.0 / ds.sizes["particle"])
-    lu = ds["x"].attrs.get("units", "")
+    lu = _units(ds["x"])
     sc = None
     for a, k in zip(axes.flat, frames):
         x = ds["x"].isel(time=k).values
@@ -107,7 +113,7 @@ def particles(ds: xr.Dataset, times, field: str = "rho", path: str = "particles.
             a.set_ylim(lo[1] - pad, hi[1] + pad)
         a.set_xlabel(f"x [{lu}]" if lu else "x", fontsize=8)
         a.set_ylabel(f"y [{lu}]" if lu else "y", fontsize=8)
-        tu = ds["time"].attrs.get("units", "")
+        tu = _units(ds["time"])
         a.set_title(f"t = {float(ds['time'][k]):.4g}{' ' + tu if tu else ''}", fontsize=9)
         a.tick_params(labelsize=7)
     for a in list(axes.flat)[n:]:
