@@ -65,8 +65,9 @@ def sphframe_register_initial_conditions():
     from .initial_conditions.from_netcdf import FromNetCDF
     from .initial_conditions.sine_temperature import SineTemperature
     from .initial_conditions.taylor_green import TaylorGreenVortex
+    from .initial_conditions.hydrostatic import HydrostaticLattice
 
-    return [Lattice, TaylorGreenVortex, FromNetCDF, SineTemperature]
+    return [Lattice, TaylorGreenVortex, FromNetCDF, SineTemperature, HydrostaticLattice]
 
 
 @hookimpl
@@ -74,3 +75,10 @@ def sphframe_register_diagnostics():
     from ..analysis.diagnostics import BUILTIN_DIAGNOSTICS
 
     return list(BUILTIN_DIAGNOSTICS)
+
+
+@hookimpl
+def sphframe_validate_simulation(simulation):
+    from .initial_conditions.hydrostatic import check_gravity
+
+    check_gravity(simulation)

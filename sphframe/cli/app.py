@@ -352,14 +352,39 @@ def plot(
             _fail(ScenarioError(f"--times gives {len(sel)} panels; at most {MAX_PANELS} are allowed", path="--times"))
     else:
         sel = [t[-1]]
-    if field not in ds:
-        _fail(ScenarioError(f"field '{field}' is not in {run_file}; fields: {', '.join(sorted(map(str, ds.data_vars)))}",
+    from ..analysis.plot import color_fields
+
+    if field not in color_fields(ds):
+        _fail(ScenarioError(f"cannot colour the particles of {run_file} by '{field}'"
+                            f"{' (no value per particle)' if field in ds else ' (not in the file)'}; fields: "
+                            f"{', '.join(color_fields(ds))} (vectors by magnitude, tensors by Frobenius norm)",
                             path="--color"))
     try:
         path = particles(ds, sel, field=field, path=output, title=ds.attrs.get("title"))
     except SphframeError as exc:
         _fail(exc)
     typer.echo(f"wrote {path}")
+
+
+@app.command()
+def export(
+    run_file: str = typer.Argument(..., help="netCDF file written by sphframe run"),
+    fmt: str = typer.Option("vtu", "--format", help="vtu (a .pvd collection of .vtu frames) or xdmf (.xdmf + .h5)"),
+    out_dir: Optional[str] = typer.Option(None, "-o", "--output", help="folder to write into (default: <run>_vtk "
+                                          "beside the run file)"),
+    every: int = typer.Option(1, "--every", min=1, help="export every n-th frame"),
+):
+    """Export a run for ParaView: every per-particle field by name, the group as an integer field."""
+    from ..output.vtk import export as export_run
+
+    ds = _open_run(run_file)
+    stem = os.path.splitext(os.path.basename(run_file))[0]
+    out_dir = out_dir or os.path.join(os.path.dirname(os.path.abspath(run_file)), f"{stem}_vtk")
+    try:
+        paths = export_run(ds, out_dir, fmt=fmt, stem=stem, every=every)
+    except SphframeError as exc:
+        _fail(exc)
+    typer.echo(f"wrote {paths[0]} ({len(paths) - 1} data file{'s' if len(paths) != 2 else ''})")
 
 
 _SIGMA_METHODS = ("laplace", "slab", "oscillation")
