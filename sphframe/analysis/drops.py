@@ -101,6 +101,26 @@ def pair_distance_fraction(x, spacing, fraction=0.5):
     return float(np.mean(d < fraction * spacing))
 
 
+def bulk_homogeneity(x, m, rho, spacing, exclude, fraction=0.5):
+    """Pairing diagnostics of a drop's bulk, for one frame.
+
+    ``index_interior``: :func:`clustering_index` (std/mean of nearest-neighbour distances) of the
+    particles deeper than ``exclude`` below the surface of the equivalent disk/ball
+    (:func:`central_mask` about the centre of mass, radius :func:`equivalent_radius`);
+    ``index``: the same over all particles; ``min_pair``: the smallest nearest-neighbour distance over
+    all particles, in units of ``spacing``; ``paired``: the fraction of particles whose nearest
+    neighbour is closer than ``fraction * spacing``.
+    """
+    d = nearest_neighbour_distances(x, 3.0 * spacing)
+    ok = np.isfinite(d)
+    inner = central_mask(x, centre_of_mass(x, m), equivalent_radius(m, rho, x.shape[1]), exclude) & ok
+    di = d[inner]
+    return {"index_interior": float(di.std() / di.mean()) if len(di) > 1 else float("nan"),
+            "index": float(d[ok].std() / d[ok].mean()) if ok.sum() > 1 else float("nan"),
+            "min_pair": float(d[ok].min() / spacing) if ok.any() else float("nan"),
+            "paired": float(np.mean(d < fraction * spacing))}
+
+
 def clusters(x, link):
     """Connected components of the graph linking particles closer than ``link``: labels (N,)."""
     n = len(x)

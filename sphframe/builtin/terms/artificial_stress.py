@@ -6,7 +6,7 @@ from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ...compile.flags import JIT
 from ...components.base import Compiled, Params
@@ -98,8 +98,60 @@ def _tensor_any(i, S, rho, R, eps, shift):
 
 
 @njit(**JIT)
+def _compressive_add(i, S, rho, R, eps_c, shift):
+    """R_i += Q diag(-eps_c max(-sigma_k, 0)/rho_i^2) Q^T for the principal stresses sigma_k of S_i + shift I."""
+    d = S.shape[1]
+    inv = 1.0 / (rho[i] * rho[i])
+    if d == 1:
+        s = S[i, 0, 0] + shift
+        if s < 0.0:
+            R[i, 0, 0] += eps_c * s * inv
+    elif d == 2:
+        Sxx = S[i, 0, 0] + shift
+        Syy = S[i, 1, 1] + shift
+        Sxy = 0.5 * (S[i, 0, 1] + S[i, 1, 0])
+        th = 0.5 * math.atan2(2.0 * Sxy, Sxx - Syy)
+        cs = math.cos(th)
+        sn = math.sin(th)
+        s1 = cs * cs * Sxx + 2.0 * sn * cs * Sxy + sn * sn * Syy
+        s2 = sn * sn * Sxx - 2.0 * sn * cs * Sxy + cs * cs * Syy
+        r1 = eps_c * s1 * inv if s1 < 0.0 else 0.0
+        r2 = eps_c * s2 * inv if s2 < 0.0 else 0.0
+        R[i, 0, 0] += cs * cs * r1 + sn * sn * r2
+        R[i, 1, 1] += sn * sn * r1 + cs * cs * r2
+        R[i, 0, 1] += sn * cs * (r1 - r2)
+        R[i, 1, 0] = R[i, 0, 1]
+    else:
+        A = 0.5 * (S[i] + S[i].T)
+        for a in range(d):
+            A[a, a] += shift
+        lam, Q = _jacobi_eigh(A)
+        for a in range(d):
+            for b in range(d):
+                acc = 0.0
+                for k in range(d):
+                    if lam[k] < 0.0:
+                        acc += Q[a, k] * (eps_c * lam[k] * inv) * Q[b, k]
+                R[i, a, b] += acc
+
+
+@njit(**JIT)
 def _tensor(i, S, rho, R, c):
     _tensor_any(i, S, rho, R, c[0], 0.0)
+
+
+@njit(**JIT)
+def _tensor_c(i, S, rho, R, c):
+    # c = (eps, eps_c): no cohesive split, both branches read S
+    _tensor_any(i, S, rho, R, c[0], 0.0)
+    _compressive_add(i, S, rho, R, c[1], 0.0)
+
+
+@njit(**JIT)
+def _tensor_total_c(i, S, rho, p_coh, R, c):
+    # c = (eps, eps_c, t, k): tension from S - t p_coh I, compression from S - k p_coh I (t, k = 1 'total', 0 'short_range')
+    _tensor_any(i, S, rho, R, c[0], -c[2] * p_coh[i])
+    _compressive_add(i, S, rho, R, c[1], -c[3] * p_coh[i])
 
 
 @njit(**JIT)
@@ -113,6 +165,11 @@ class ArtificialStressTensorParams(Params):
     stress: Literal["total", "short_range"] = Field(
         "total", description="which stress is corrected: 'total' (includes the long-range cohesive pressure when the "
         "equation of state splits it) or only the 'short_range' stress")
+    compressive: float = Field(0.0, ge=0, description="strength epsilon_c of the correction where a principal stress "
+                               "is compressive (Monaghan 2000 uses 0.01); 0 turns it off")
+    compressive_stress: Literal["short_range", "total"] = Field(
+        "short_range", description="which stress the compressive correction reads: the 'short_range' stress "
+        "(-p_rep I + tau, where the pairing-prone repulsion lives) or the 'total' stress")
 
 
 class ArtificialStressTensor(Term):
@@ -125,6 +182,17 @@ class ArtificialStressTensor(Term):
     In 2D by the rotation angle :math:`\\tan 2\\theta = 2S^{xy}/(S^{xx} - S^{yy})`; in 3D by an
     eigen-decomposition.  For an isotropic stress :math:`-pI` this is Monaghan's (2000) fluid form
     :math:`R = \\epsilon|p|/\\rho^2` for :math:`p < 0`.
+
+    With ``compressive`` :math:`= \\epsilon_c > 0` the compressive principal stresses are corrected too
+    (Monaghan 2000, sec. 4: :math:`R = \\epsilon_c\\,p/\\rho^2` for :math:`p > 0`, with
+    :math:`\\epsilon_c = 0.01`), in the sign convention here (tension positive)
+
+    .. math:: R_i \\mathrel{+}= Q_c\\,\\mathrm{diag}\\left(-\\epsilon_c\\,\\frac{\\max(-\\sigma^c_k, 0)}{\\rho_i^2}\\right)Q_c^T
+
+    where :math:`\\sigma^c_k, Q_c` are the principal stresses and axes of the stress named by
+    ``compressive_stress`` (by default the short-range stress :math:`-p_{rep}I + \\tau`, whose
+    repulsion drives the pairing of a compressed bulk).  Both corrections add repulsion.
+    With ``compressive = 0`` (default) the result is bit-identical to the tensile-only form.
     Reference: Gray, Monaghan & Swift (2001) CMAME 190, 6641; Monaghan (2000) JCP 159, 290.
     """
 
@@ -139,14 +207,21 @@ class ArtificialStressTensor(Term):
     def __init__(self, params=None, context=None):
         super().__init__(params, context)
         eos = getattr(context, "eos", None)
-        self._split = (self.params.stress == "total" and eos is not None
-                       and getattr(eos.params, "cohesion", "local") == "long_range")
-        if self._split:
+        long_range = eos is not None and getattr(eos.params, "cohesion", "local") == "long_range"
+        self._split = self.params.stress == "total" and long_range
+        self._split_c = self.params.compressive > 0 and self.params.compressive_stress == "total" and long_range
+        if self._split or self._split_c:
             self.reads = ("S", "rho", "p_coh")
             self.new_fields = (STRESS, ART_STRESS, P_COH)
 
     def compiled(self) -> Compiled:
-        return Compiled(particle=_tensor_total if self._split else _tensor, constants=(float(self.params.epsilon),))
+        p = self.params
+        if p.compressive > 0:
+            if self._split or self._split_c:
+                c = (float(p.epsilon), float(p.compressive), float(self._split), float(self._split_c))
+                return Compiled(particle=_tensor_total_c, constants=c)
+            return Compiled(particle=_tensor_c, constants=(float(p.epsilon), float(p.compressive)))
+        return Compiled(particle=_tensor_total if self._split else _tensor, constants=(float(p.epsilon),))
 
 
 @njit(**JIT)
@@ -168,6 +243,27 @@ def _force(i, j, dx, r, w, dwr, m, R, v, dvdt, dUdt, c):
 
 
 @njit(**JIT)
+def _force_dissipative(i, j, dx, r, w, dwr, m, R, v, dvdt, dUdt, c):
+    # the pair acts only where its power w_ij = B_ij : v_ij (x) grad_i W_ij is <= 0 (it removes relative kinetic
+    # energy); that energy becomes heat, -w_ij/2 to each of i and j.  w_ij is bit-identical from both sides.
+    f = (w * c[0]) ** c[1]
+    d = len(dx)
+    work = 0.0
+    for a in range(d):
+        va = v[i, a] - v[j, a]
+        for b in range(d):
+            work += (R[i, a, b] + R[j, a, b]) * f * va * dwr * dx[b]
+    if work > 0.0:
+        return
+    for a in range(d):
+        acc = 0.0
+        for b in range(d):
+            acc += (R[i, a, b] + R[j, a, b]) * f * dwr * dx[b]
+        dvdt[i, a] += m[j] * acc
+    dUdt[i] -= 0.5 * m[j] * work
+
+
+@njit(**JIT)
 def _force_momentum(i, j, dx, r, w, dwr, m, R, dvdt, c):
     f = (w * c[0]) ** c[1]
     d = len(dx)
@@ -178,11 +274,29 @@ def _force_momentum(i, j, dx, r, w, dwr, m, R, dvdt, c):
         dvdt[i, a] += m[j] * acc
 
 
+WorkMode = Literal["reversible", "dissipative", "none"]
+_WORK_DESCRIPTION = ("energy of the artificial stress: 'reversible' (its work enters dU/dt with either sign, exact "
+                     "energy conservation), 'dissipative' (it acts only on pairs whose relative kinetic energy it "
+                     "removes, and that energy becomes heat: exact energy conservation, never cools), 'none' (no "
+                     "energy term); true/false are the old spellings of 'reversible'/'none'")
+
+
+def _work_mode(value):
+    """Accept the former boolean ``work`` (true = 'reversible', false = 'none')."""
+    if value is True:
+        return "reversible"
+    if value is False:
+        return "none"
+    return value
+
+
 class ArtificialStressForceParams(Params):
     exponent: float = Field(4.0, gt=0, description="exponent n of f_ij = W(r_ij)/W(dp)")
     dp: float | None = Field(None, gt=0, description="reference spacing dp (default: the initial particle spacing)",
                              json_schema_extra={"units": "length"})
-    work: bool = Field(True, description="add the work of the artificial stress to dU/dt (exact energy conservation)")
+    work: WorkMode = Field("reversible", description=_WORK_DESCRIPTION)
+
+    _bool_work = field_validator("work", mode="before")(_work_mode)
 
 
 class ArtificialStressForce(Term):
@@ -193,9 +307,33 @@ class ArtificialStressForce(Term):
         f_{ij} = \\frac{W(r_{ij})}{W(\\Delta p)},\\qquad
         \\frac{dU_i}{dt} \\mathrel{-}= \\frac12\\sum_j m_j (R_i + R_j) f_{ij}^n : v_{ij}\\otimes\\nabla_i W_{ij}
 
-    The energy term (on by default, ``work``) is the work of the artificial stress, written like
-    the work of the physical stress so that the total energy is conserved exactly.
-    Reference: Monaghan (2000) JCP 159, 290; Gray, Monaghan & Swift (2001) CMAME 190, 6641.
+    ``work`` chooses the energy term.  With :math:`B_{ij} = (R_i + R_j) f_{ij}^n` and the pair power
+    :math:`w_{ij} = B_{ij} : v_{ij}\\otimes\\nabla_i W_{ij}` (symmetric in i, j; the pair force changes the
+    kinetic energy at the rate :math:`m_i m_j w_{ij}`):
+
+    * ``reversible`` (default): the formula above, the work of the artificial stress written like the
+      work of the physical stress, :math:`\\sum_i m_i\\dot U_i = -\\sum_{pairs} m_i m_j w_{ij}`: the total
+      energy :math:`E = \\sum m(v^2/2 + U)` is conserved exactly, but a pair pushed apart
+      (:math:`w_{ij} > 0`) takes that kinetic energy from its internal energy and can cool below T = 0.
+    * ``dissipative``: an artificial *viscous* force with its *viscous heating*, like Monaghan's
+      artificial viscosity (which acts only on approaching pairs): the pair term acts only where
+      :math:`w_{ij} \\le 0`,
+
+      .. math::
+          \\frac{dv_i}{dt} \\mathrel{+}= \\sum_{j:\\,w_{ij}\\le 0} m_j B_{ij}\\cdot\\nabla_i W_{ij},\\qquad
+          \\frac{dU_i}{dt} \\mathrel{+}= \\frac12\\sum_{j:\\,w_{ij}\\le 0} m_j\\,|w_{ij}| \\;\\ge 0
+
+      Conserved exactly (to time-integration error): the total energy E (the heat is the kinetic
+      energy removed), the linear momentum (the pair force is antisymmetric, the switch is
+      symmetric).  Not conserved: the reversibility — the term only converts kinetic energy into heat,
+      never back, so it cannot lower any U_i.  The force is switched off on pairs that it would push
+      apart (:math:`w_{ij} > 0`), so it resists approach (clumping) but does not drive pairs apart;
+      pairs at rest relative to each other (:math:`w_{ij} = 0`) still feel it.
+    * ``none``: no energy term (the force alone does not conserve E).
+
+    Reference: Monaghan (2000) JCP 159, 290; Gray, Monaghan & Swift (2001) CMAME 190, 6641;
+    artificial viscous force and heating: Meleán, Sigalotti & Hasmy (2004) CPC 157, 191 (abstract),
+    Monaghan (1992) ARA&A 30, 543 (the approaching-pairs switch of artificial viscosity).
     """
 
     name: ClassVar[str] = "artificial_stress_force"
@@ -208,7 +346,7 @@ class ArtificialStressForce(Term):
 
     def __init__(self, params=None, context=None):
         super().__init__(params, context)
-        if not self.params.work:
+        if self.params.work == "none":
             self.reads = ("m", "R")
             self.writes = ("dvdt",)
 
@@ -220,7 +358,8 @@ class ArtificialStressForce(Term):
         wdp = float(ctx.kernel.w([dp], ctx.dim)[0])
         if wdp <= 0:
             raise ValueError(f"dp = {dp} lies outside the kernel support, so W(dp) = 0")
-        return Compiled(pair=_force if self.params.work else _force_momentum,
+        pair = {"reversible": _force, "dissipative": _force_dissipative, "none": _force_momentum}[self.params.work]
+        return Compiled(pair=pair,
                         constants=(1.0 / wdp, float(self.params.exponent)), dx_tuple=True)
 
 
@@ -230,7 +369,13 @@ class ArtificialStressParams(Params):
     dp: float | None = Field(None, gt=0, description="reference spacing dp (default: the initial particle spacing)",
                              json_schema_extra={"units": "length"})
     stress: Literal["total", "short_range"] = Field("total", description="which stress is corrected")
-    work: bool = Field(True, description="account for the artificial stress work in dU/dt")
+    compressive: float = Field(0.0, ge=0, description="strength epsilon_c of the correction of compressive principal "
+                               "stresses (Monaghan 2000 uses 0.01); 0 turns it off")
+    compressive_stress: Literal["short_range", "total"] = Field(
+        "short_range", description="which stress the compressive correction reads")
+    work: WorkMode = Field("reversible", description=_WORK_DESCRIPTION)
+
+    _bool_work = field_validator("work", mode="before")(_work_mode)
 
 
 class ArtificialStress(Term):
@@ -240,7 +385,8 @@ class ArtificialStress(Term):
         R_i = Q\\,\\mathrm{diag}\\left(-\\epsilon\\frac{\\max(\\sigma_k,0)}{\\rho_i^2}\\right)Q^T,\\quad
         \\frac{dv_i}{dt} \\mathrel{+}= \\sum_j m_j (R_i + R_j)\\left(\\frac{W_{ij}}{W(\\Delta p)}\\right)^n\\cdot\\nabla_i W_{ij}
 
-    with its work in the energy equation (see ``artificial_stress_force``).  Parts:
+    with its energy term chosen by ``work`` (see ``artificial_stress_force``) and an optional correction
+    of compressive stresses (``compressive``, see ``artificial_stress_tensor``).  Parts:
     ``artificial_stress_tensor`` and ``artificial_stress_force``.
     Reference: Monaghan (2000) JCP 159, 290; Gray, Monaghan & Swift (2001) CMAME 190, 6641.
     """
@@ -255,7 +401,9 @@ class ArtificialStress(Term):
 
     def parts(self):
         p, ctx = self.params, self.context
-        return [ArtificialStressTensor(ArtificialStressTensor.Params(epsilon=p.epsilon, stress=p.stress), ctx),
+        return [ArtificialStressTensor(ArtificialStressTensor.Params(
+                    epsilon=p.epsilon, stress=p.stress, compressive=p.compressive,
+                    compressive_stress=p.compressive_stress), ctx),
                 ArtificialStressForce(ArtificialStressForce.Params(exponent=p.exponent, dp=p.dp, work=p.work), ctx)]
 
     def compiled(self) -> Compiled:
