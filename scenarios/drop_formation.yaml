@@ -18,14 +18,19 @@ particles:
       placement: nodes        # 44 points span the side: spacing 32.25/43 = 0.75
       mass: 1.0
       temperature: 0.2
-kernel: {name: lucy, h: 3.0}  # Lucy's h is its support radius
+# The seed's h = 3 is the support radius.  Wendland C2 (support 2h: h = 1.5) instead of Lucy's kernel:
+# with Lucy the compressed bulk pairs up (docs/reproduction.md, "Bulk pairing"); Wendland kernels do
+# not (Dehnen & Aly 2012).
+kernel: {name: wendland_c2, support: 3.0}
 equation_of_state: {name: van_der_waals, a: 2.0, b: 0.5, k_B: 1.0, cohesion: long_range}
 terms:
   - {name: summation_density}
-  - {name: vdw_cohesion, smoothing_length: 6.0}          # H = 2h (Nugent & Posch)
+  - {name: vdw_cohesion, smoothing_length: 3.0}          # H = 2h, in the kernel's h: support 6 (Nugent & Posch)
   - {name: navier_stokes_stress, shear_viscosity: 1.0, bulk_viscosity: 0.1}
   - {name: heat_conduction, conductivity: 5.0}
-  - {name: artificial_stress, epsilon: 0.3, exponent: 4}
-integrator: {name: leapfrog, dt: {cfl: 0.1, force: 0.1}}
+  # work: dissipative -- the seed's "artificial viscous force and artificial viscous heating": heats, never cools
+  - {name: artificial_stress, epsilon: 0.3, exponent: 4, work: dissipative}
+# the time-step limits of cfl 0.1, force 0.1 in units of the support radius 3 (cfl h = 0.3, force sqrt(h) = 0.1 sqrt(3))
+integrator: {name: leapfrog, dt: {cfl: 0.2, force: 0.14142}}
 run: {end_time: 300.0}
 output: {path: drop_formation.nc, every: 5.0}

@@ -81,19 +81,26 @@ def test_thermostat_holds_the_temperature():
     assert "term:thermostat" in sim.compiled_terms
 
 
-def test_uncorrected_drop_clusters_and_corrected_stays_homogeneous():
-    """Seed Fig. 1: without the artificial stress the condensing drop clusters (rings, pairs);
-    with it, it stays homogeneous.  24 x 24 lattice to t = 20 (full size: docs/reproduction.md)."""
+LUCY = ["kernel={name: lucy, h: 3.0}", "terms.1.smoothing_length=6.0", "integrator.dt={cfl: 0.1, force: 0.1}"]
+
+
+def test_seed_kernel_keeps_the_bulk_unpaired_where_lucys_pairs():
+    """24 x 24 lattice to t = 20 (full size: docs/reproduction.md, "Bulk pairing").  The seed scenario
+    (Wendland C2, support 3) has no pair closer than dp/2; the former Lucy set-up (same support) pairs
+    up with the artificial stress on (measured 7 % of the particles), and without it clusters (Seed
+    Fig. 1a: clustering index 0.29 measured, vs 0.05 with the seed scenario)."""
     small = ["particles.0.initial_condition.n_per_side=24", "particles.0.initial_condition.side=17.25"]
-    index = {}
-    for path in (DROP, UNCORRECTED):
-        sim = build_from_file(path, small)
+    h = {}
+    for label, path, ov in (("seed", DROP, []), ("lucy", DROP, LUCY + ["terms.4.work=reversible"]),
+                            ("lucy uncorrected", UNCORRECTED, LUCY)):
+        sim = build_from_file(path, small + ov)
         sim.run(end_time=20.0)
-        index[path.name] = drops.clustering_index(sim.fields["x"], 0.75)
-    corrected, uncorrected = index["drop_formation.yaml"], index["drop_formation_uncorrected.yaml"]
-    assert uncorrected > 0.25, index
-    assert corrected < 0.25, index
-    assert uncorrected > 1.4 * corrected, index
+        f = sim.fields
+        h[label] = drops.bulk_homogeneity(f["x"], f["m"], f["rho"], 0.75, 3.0)
+    assert h["seed"]["min_pair"] > 0.5 and h["seed"]["paired"] == 0.0, h
+    assert h["seed"]["index"] < 0.12, h
+    assert h["lucy"]["paired"] > 0.02, h
+    assert h["lucy uncorrected"]["index"] > 0.25 and h["lucy uncorrected"]["paired"] > 0.1, h
 
 
 def test_coarse_off_centre_collision_coalesces(tmp_path, monkeypatch):
@@ -106,6 +113,9 @@ def test_coarse_off_centre_collision_coalesces(tmp_path, monkeypatch):
     ov = [f"particles.0.initial_condition.center=[{-D / 2 - 4}, {D / 2}]",
           f"particles.1.initial_condition.center=[{D / 2 + 4}, {-D / 2}]",
           "run.end_time=100", "output.every=10"]
+    # the collision runs with the drop's kernel (the seed scenario's Wendland C2, support 3, its work mode)
+    ov += ["kernel={name: wendland_c2, support: 3.0}",
+           "terms.1.smoothing_length=3.0", "terms.4.work=dissipative", "integrator.dt={cfl: 0.2, force: 0.14142}"]
     coll = build_from_file(ROOT / "scenarios" / "binary_collision.yaml", ov)
     coll.run(writer=FrameWriter("binary_collision.nc", coll))
     ds = xr.open_dataset("binary_collision.nc")
@@ -208,3 +218,22 @@ def test_radial_profile_and_time_series_of_a_run(tmp_path):
                  "clustering_index", "n_clusters", "centre_of_mass"):
         assert name in ts and "long_name" in ts[name].attrs
     assert float(ts["n_clusters"][-1]) == 1
+
+
+@pytest.mark.slow
+def test_full_drop_bulk_stays_homogeneous_to_t300(tmp_path):
+    """The seed's 44 x 44 drop to t = 300 (about 20 min on one loaded core): at every output time
+    (every 10) no pair closer than 0.5 dp and an interior clustering index far below the
+    uncorrected drop's (0.28-0.40 from t = 20 on, docs/reproduction.md)."""
+    out = tmp_path / "drop.nc"
+    sim = build_from_file(DROP, ["output.every=10"])
+    sim.run(writer=FrameWriter(out, sim))
+    ds = xr.open_dataset(out)
+    assert float(ds.time[-1]) == pytest.approx(300.0)
+    for k in range(ds.sizes["time"]):
+        fr = ds.isel(time=k)
+        h = drops.bulk_homogeneity(fr["x"].values, fr["m"].values, fr["rho"].values, 0.75, 6.0)
+        assert h["min_pair"] > 0.5, (float(fr.time), h)
+        assert h["index_interior"] < 0.2, (float(fr.time), h)
+    T = ds["T"].isel(time=-1).values
+    assert T.min() > 0
