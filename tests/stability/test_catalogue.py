@@ -35,8 +35,12 @@ WENDLAND = "kernel={name: wendland_c2, support: 3.0}"
 KERNELS = pytest.mark.parametrize("kernel", ["lucy", "wendland_c2"])
 
 
+LUCY = ["kernel={name: lucy, h: 3.0}", "terms.1.smoothing_length=6.0", "integrator.dt={cfl: 0.1, force: 0.1}",
+        "terms.4.work=reversible"]   # the seed's former set-up (the scenario now uses Wendland C2)
+
+
 def kernel_override(kernel):
-    return [] if kernel == "lucy" else [WENDLAND]
+    return LUCY if kernel == "lucy" else [WENDLAND]
 
 
 def check_pairing(worst, kernel, min_dist=0.2):
@@ -147,7 +151,8 @@ def test_hot_spot_with_heat_conduction(tmp_path):
 
 def test_long_run_of_ten_thousand_steps():
     """10^4 steps of a small drop: the energy drift is reported and bounded."""
-    sim = build_from_file(DROP, small(10))
+    # the energy-exact artificial-stress work; the seed's 'dissipative' switch drifts 8.1e-3 here (docs/reproduction.md)
+    sim = build_from_file(DROP, small(10) + ["terms.4.work=reversible"])
     w = run_checked(sim, steps=10000, drift=1e-4, min_dist=0.2)
     assert sim.step >= 10000
     assert w["drift"] < 1e-4
