@@ -16,14 +16,14 @@ boundaries:
 particles:
   - group: liquid
     initial_condition: {name: from_netcdf, path: drop_formation.nc, center: [0.0, 0.0], strain_rate: 0.002}
-kernel: {name: lucy, h: 3.0}
+kernel: {name: wendland_c2, support: 3.0}  # the drop's kernel (drop_formation.yaml): support 3
 equation_of_state: {name: van_der_waals, a: 2.0, b: 0.5, k_B: 1.0, cohesion: long_range}
 terms:
   - {name: summation_density}
-  - {name: vdw_cohesion, smoothing_length: 6.0}
+  - {name: vdw_cohesion, smoothing_length: 3.0}  # support 6 = 2 x 3
   - {name: navier_stokes_stress, shear_viscosity: 1.0, bulk_viscosity: 0.1}
   - {name: heat_conduction, conductivity: 5.0}
-  - {name: artificial_stress, epsilon: 0.3, exponent: 4}
-integrator: {name: leapfrog, dt: {cfl: 0.1, force: 0.1}}
+  - {name: artificial_stress, epsilon: 0.3, exponent: 4, work: dissipative}
+integrator: {name: leapfrog, dt: {cfl: 0.2, force: 0.14142}}
 run: {end_time: 400.0}
 output: {path: capillary_oscillation.nc, every: 2.0, fields: [rho, p, T, v]}

@@ -191,14 +191,31 @@ class SPHAccessor:
         return out
 
 
+def _support_ratio(ds) -> float:
+    """q_max = support / h of the run's kernel (1 for Lucy, 2 for Wendland C2): the ``kernel_support``
+    and ``smoothing_length`` attributes, else the registered kernel's ``q_max``, else 1."""
+    a = ds.attrs
+    if "kernel_support" in a and a.get("smoothing_length"):
+        return float(a["kernel_support"]) / float(a["smoothing_length"])
+    try:
+        from ..registry import default_registry
+
+        return float(default_registry().get("kernel", a["kernel"]).q_max)
+    except Exception:  # noqa: BLE001 - an unknown or foreign kernel: the Lucy convention
+        return 1.0
+
+
 def _cohesion_length(ds, h):
+    """The range H of the long-range cohesion (the support radius of its kernel): the
+    ``vdw_cohesion`` term's smoothing length times the kernel's support ratio; ``h`` when the run
+    has no such term."""
     import yaml
 
     try:
         sc = yaml.safe_load(ds.attrs.get("scenario_yaml", "")) or {}
         for t in sc.get("terms", []):
             if t.get("name") == "vdw_cohesion":
-                return float(t["smoothing_length"])
+                return float(t["smoothing_length"]) * _support_ratio(ds)
     except Exception:
         pass
     return h

@@ -191,7 +191,8 @@ def rotation_series(ds, groups=None, contact_distance=None):
     ``time``, ``omega`` (:math:`\Omega = L/I`), ``theta_omega`` (:math:`\int \Omega\,dt`, radians),
     ``line_angle`` (material line between the groups' centres of mass), ``axis_angle`` (principal axis),
     ``gap`` (smallest distance between the groups), and ``contact_time`` (first time the gap is at most
-    ``contact_distance``; default: the kernel support ``smoothing_length`` attribute, else 3).
+    ``contact_distance``; default: the kernel support, the ``kernel_support`` attribute (files written
+    before it existed: ``smoothing_length``, which was the support of the seed's Lucy kernel), else 3).
     """
     if ds.sizes.get("spatial", 0) != 2:
         raise ValueError("the rotation diagnostics are for 2D runs")
@@ -204,7 +205,7 @@ def rotation_series(ds, groups=None, contact_distance=None):
         m = m[0]
     sel = a | b
     omega = np.array([rigid_angular_velocity(x[sel], v[sel], m[sel]) for x, v in zip(xs, vs)])
-    dist = contact_distance if contact_distance is not None else float(ds.attrs.get("smoothing_length", 3.0))
+    dist = contact_distance if contact_distance is not None else float(ds.attrs.get("kernel_support", ds.attrs.get("smoothing_length", 3.0)))
     tc, gaps = contact_time(t, xs, a, b, dist)
     return {"time": t, "omega": omega, "theta_omega": integrated_rotation(t, omega),
             "line_angle": material_line_angle(xs, m, a, b), "axis_angle": principal_axis_angle(xs[:, sel], m[sel]),

@@ -215,6 +215,7 @@ class FrameWriter:
         ds.dim = sim.dim
         ds.n_particles = sim.n
         ds.smoothing_length = sim.kernel.h
+        ds.kernel_support = sim.kernel.support  # the radius where W vanishes (q_max h)
         dp = getattr(sim.context, "dp", None)
         if dp:  # the initial spacing, read back by from_netcdf (a reused drop keeps its artificial-stress dp)
             ds.particle_spacing = float(dp)
