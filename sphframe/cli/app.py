@@ -134,15 +134,29 @@ def validate(
             sim = build_from_file(scenario, set_)
             report += (f"\ncompiled {len(sim.loops)} fused loop(s) ({', '.join(sim.compiled_terms)}) in "
                        f"{time.perf_counter() - t0:.1f} s")
+            dt0 = _initial_step(sim)
     except SphframeError as exc:
         _fail(exc)
     typer.echo(report)
-    for w in _absurd_run_warnings(scenario, set_):
+    for w in _absurd_run_warnings(scenario, set_, dt0 if compile_ else None):
         typer.echo(f"warning: {w}", err=True)
 
 
-def _absurd_run_warnings(scenario, sets) -> list:
-    """Warnings for a run that would take an absurd number of steps or write an absurd amount of data."""
+def _initial_step(sim):
+    """The first time step of a built simulation (its rates evaluated once), or None if it has none."""
+    try:
+        sim.initialise()
+        dt = float(sim.time_step())
+    except Exception:  # noqa: BLE001 - a scene that cannot take a first step is the run's to report
+        return None
+    return dt if dt > 0 and np.isfinite(dt) else None
+
+
+def _absurd_run_warnings(scenario, sets, dt0=None) -> list:
+    """Warnings for a run that would take an absurd number of steps or write an absurd amount of data.
+
+    The step count is ``run.end_time`` over the fixed step, or (``validate --compile``, which builds the
+    scene) over the adaptive step at the start, ``dt0``; plain ``validate`` cannot estimate an adaptive one."""
     from .. import limits
     from ..scenario.load import load_scenario
 
@@ -167,12 +181,15 @@ def _absurd_run_warnings(scenario, sets) -> list:
         fixed = float(fixed) if fixed is not None else None  # YAML reads 1e-16 (no dot) as a string
     except (TypeError, ValueError):
         fixed = None
+    how = "run.end_time / integrator.dt.fixed"
     if fixed is not None and fixed > 0:
         steps = run.end_time / fixed
+    elif dt0:
+        steps, how = run.end_time / dt0, "run.end_time / the adaptive step at the start"
     if run.max_steps is not None:
         steps = min(steps, run.max_steps) if steps is not None else run.max_steps
     if steps is not None and steps > limits.WARN_STEPS:
-        out.append(f"the run would take about {steps:.3g} steps (run.end_time / integrator.dt.fixed), more than "
+        out.append(f"the run would take about {steps:.3g} steps ({how}), more than "
                    f"{limits.WARN_STEPS:.0e}; check run.end_time and the time step")
     frames = None
     if o.every is not None:

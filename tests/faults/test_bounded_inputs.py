@@ -144,3 +144,14 @@ def test_smaller_messages(scene):
     r = cli("validate", scene, "--set", "integrator.dt={fixed: 1.0e-16}", "--set", "run.end_time=1.0", timeout=60)
     assert_clean(r, 0)
     assert "warning: the run would take about 1e+16 steps" in r.stderr
+
+
+def test_validate_compile_estimates_an_adaptive_step(scene):
+    """An adaptive step cannot be estimated without building the scene: ``validate --compile`` does,
+    and warns on an absurd step count from the first step; the same scene with a short end does not."""
+    r = cli("validate", scene, "--compile", "--set", "run.end_time=1.0e14", timeout=120)
+    assert_clean(r, 0)
+    assert "warning: the run would take about" in r.stderr and "adaptive step at the start" in r.stderr
+    r = cli("validate", scene, "--compile", "--set", "run.end_time=0.03", timeout=120)
+    assert_clean(r, 0)
+    assert "would take about" not in r.stderr
