@@ -41,6 +41,19 @@ def _handler(signum, frame):
     raise Interrupted(signum)
 
 
+def interrupted_cause(exc: BaseException | None) -> "Interrupted | None":
+    """The :class:`Interrupted` behind ``exc``, if any: the handler can fire while numba-compiled code
+    is running, and the dispatcher then turns it into ``SystemError: ... returned a result with an
+    exception set``, whose ``__cause__`` (or ``__context__``) is the interruption."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, Interrupted):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def install() -> None:
     for s in (signal.SIGINT, signal.SIGTERM):
         try:

@@ -15,6 +15,7 @@ from importlib import metadata
 
 import pluggy
 
+from .interrupt import Interrupted
 from . import hookspecs
 
 hookimpl = pluggy.HookimplMarker("sphframe")
@@ -98,7 +99,7 @@ def get_plugin_manager(autoload: bool | None = None, extra_plugins=()) -> pluggy
                 continue
             try:
                 obj = ep.load()
-            except KeyboardInterrupt:
+            except (KeyboardInterrupt, Interrupted):  # the user's SIGINT / SIGTERM is not the plugin's fault
                 raise
             except BaseException as exc:  # a broken plugin (even one calling sys.exit) must not take the others down
                 _problem(state, dist, ep.name, f"failed to import ({type(exc).__name__}: {exc}); skipped")

@@ -13,6 +13,7 @@ import re
 import warnings
 from dataclasses import dataclass, field
 
+from .interrupt import Interrupted
 from .hookspecs import REGISTER_HOOKS
 from .plugins import PluginProblem, PluginWarning, get_plugin_manager
 
@@ -95,7 +96,7 @@ def build_registry(pm=None) -> Registry:
             dist = dist_of.get(impl.plugin_name, impl.plugin_name)
             try:
                 classes = impl.function() or []
-            except KeyboardInterrupt:
+            except (KeyboardInterrupt, Interrupted):  # the user's SIGINT / SIGTERM is not the plugin's fault
                 raise
             except BaseException as exc:  # SystemExit included: a plugin must not end the process
                 _problem(reg, dist, impl.plugin_name, f"hook {hookname} raised {type(exc).__name__}: {exc}")

@@ -189,8 +189,11 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
             from .errors import SimulationError
 
             if not isinstance(exc, SimulationError):
+                from .interrupt import interrupted_cause
+
+                why = interrupted_cause(exc) or exc
                 writer.close(status=f"interrupted at step {sim.step}, t = {sim.time:.6g} "
-                                    f"({type(exc).__name__}); continue with --restart")
+                                    f"({type(why).__name__}); continue with --restart")
             raise
         return RunResult(sim, os.path.abspath(out))
     finally:

@@ -733,7 +733,7 @@ def _plugin_warnings_as_lines():
 
 
 def main():
-    from ..interrupt import MESSAGE, Interrupted, protect
+    from ..interrupt import MESSAGE, Interrupted, interrupted_cause, protect
 
     try:
         protect()  # SIGINT / SIGTERM from here on: a clean stop, one line, exit 130 / 143
@@ -751,3 +751,9 @@ def main():
     except KeyboardInterrupt:
         typer.echo(MESSAGE, err=True)
         sys.exit(130)
+    except Exception as exc:  # an interruption inside compiled code arrives wrapped (SystemError)
+        intr = interrupted_cause(exc)
+        if intr is None:
+            raise
+        typer.echo(MESSAGE, err=True)
+        sys.exit(intr.exit_code)

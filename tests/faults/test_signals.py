@@ -67,3 +67,38 @@ def test_a_signal_mid_frame_leaves_no_visible_partial_frame_and_restarts_exactly
     with netCDF4.Dataset(out) as a, netCDF4.Dataset(base_run) as b:
         for f in ("time", "x", "v", "rho"):
             np.testing.assert_array_equal(a[f][:], b[f][:], err_msg=f)
+
+
+_IN_COMPILED = """
+import signal, sys
+from sphframe import simulation
+from sphframe.interrupt import Interrupted
+orig = simulation.Simulation.evaluate
+calls = [0]
+def evaluate(self):
+    calls[0] += 1
+    if calls[0] == 3:  # what numba's dispatcher raises when the handler fires inside compiled code
+        raise SystemError("CPUDispatcher(<function _one_pass>) returned a result with an exception set") \\
+            from Interrupted(signal.{sig})
+    return orig(self)
+simulation.Simulation.evaluate = evaluate
+from sphframe.cli import main
+sys.argv[0] = "sphframe"
+main()
+"""
+
+
+@pytest.mark.parametrize("sig,code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_inside_compiled_code_is_an_interruption_not_a_traceback(scene, tmp_path, sig, code):
+    """Found at merge: SIGINT 2.5 s into a run landed inside the compiled neighbour-list build and
+    gave a SystemError traceback (exit 1). The wrapped interruption is now the documented line."""
+    out = tmp_path / "run.nc"
+    r = subprocess.run([sys.executable, "-c", _IN_COMPILED.format(sig=sig), "run", str(scene), "-o", str(out), "-q",
+                        *RUN_SETS], capture_output=True, text=True, timeout=300)
+    assert r.returncode == code, r.stderr
+    assert LINE in r.stderr and "Traceback" not in r.stderr, r.stderr
+    with netCDF4.Dataset(out) as d:
+        assert d.status.startswith("interrupted") and "Interrupted" in d.status, d.status
+    ds = open_run(out)
+    assert ds.sizes["time"] >= 1
+    ds.close()
