@@ -107,15 +107,9 @@ def check_not_input(out, inputs, where):
                                 f"Choose another output path", path=where)
 
 
-def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, progress=None,
-                 restart=None, overwrite=False, allow_changes=False) -> RunResult:
-    """Build and run a scenario; with ``restart`` continue from that file's last complete frame
-    (appending to it, unless ``output`` names another file)."""
-    from .output.lock import OutputLock, describe_holder, holder_if_locked
-    from .scenario.load import load_scenario
-
-    check_threads(threads)  # before the (slow) build: a bad --threads fails at once
-    scenario, resolved = load_scenario(path, overrides)
+def _output_target(path, resolved, scenario, output, restart):
+    """The output path, the option or YAML path that named it, and whether the run appends to ``restart``;
+    refuses a missing restart file, an output that is an input and an output that is a directory."""
     if restart is not None:
         if not os.path.exists(restart):
             raise ScenarioError(f"the restart file '{restart}' does not exist", path="--restart")
@@ -132,6 +126,38 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
     check_not_input(out, inputs, where)
     if os.path.isdir(out):
         raise ScenarioError(f"the output '{out}' is a directory", path=where)
+    return out, where, append
+
+
+def _restart_info(restart, scenario, out, append, allow_changes):
+    """The restart file's frame to continue (``inspect``), the history line of the restart, and a
+    ``RunResult`` with nothing to do where ``out`` is that file and its run is already finished (else None)."""
+    from .output.restart import inspect
+
+    info = inspect(restart, scenario, allow_changes=allow_changes)
+    end = scenario.run.end_time
+    if append and info.status.startswith("complete") and info.time >= end * (1 - 1e-12) and \
+            info.frame == info.n_records - 1:
+        return info, None, RunResult(None, os.path.abspath(out), nothing_to_do=(
+            f"'{out}' is a finished run (status complete, t = {info.time:.6g} >= end_time {end:g}); "
+            f"nothing to do, the file is unchanged"))
+    history = f"{now_iso()}: restarted from frame {info.frame} (t = {info.time:.9g}, step {info.step}) " \
+              f"of '{os.path.basename(restart)}' by {command_line()}"
+    if info.changes:
+        history += " with --allow-changes: " + "; ".join(info.changes)[:4000]
+    return info, history, None
+
+
+def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, progress=None,
+                 restart=None, overwrite=False, allow_changes=False) -> RunResult:
+    """Build and run a scenario; with ``restart`` continue from that file's last complete frame
+    (appending to it, unless ``output`` names another file)."""
+    from .output.lock import OutputLock, describe_holder, holder_if_locked
+    from .scenario.load import load_scenario
+
+    check_threads(threads)  # before the (slow) build: a bad --threads fails at once
+    scenario, resolved = load_scenario(path, overrides)
+    out, where, append = _output_target(path, resolved, scenario, output, restart)
 
     lock = OutputLock(out, where=where).acquire()
     try:
@@ -143,19 +169,9 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
         history = None
         info = None
         if restart is not None:
-            from .output.restart import inspect
-
-            info = inspect(restart, scenario, allow_changes=allow_changes)
-            end = scenario.run.end_time
-            if append and info.status.startswith("complete") and info.time >= end * (1 - 1e-12) and \
-                    info.frame == info.n_records - 1:
-                return RunResult(None, os.path.abspath(out), nothing_to_do=(
-                    f"'{out}' is a finished run (status complete, t = {info.time:.6g} >= end_time {end:g}); "
-                    f"nothing to do, the file is unchanged"))
-            history = f"{now_iso()}: restarted from frame {info.frame} (t = {info.time:.9g}, step {info.step}) " \
-                      f"of '{os.path.basename(restart)}' by {command_line()}"
-            if info.changes:
-                history += " with --allow-changes: " + "; ".join(info.changes)[:4000]
+            info, history, finished = _restart_info(restart, scenario, out, append, allow_changes)
+            if finished is not None:
+                return finished
         if lock.stale:
             import sys
 

@@ -461,38 +461,16 @@ class Simulation:
                 checked = self.step
                 writer.write_frame(self)
             while self.time < end_time * (1 - 1e-12) and (max_steps is None or steps_here < max_steps):
-                dt = self.time_step()
-                if not (dt >= min_dt) or not math.isfinite(dt):
-                    raise SimulationError(
-                        f"the time step collapsed to {dt:.3g} (below integrator.dt.min = {min_dt:g}); the run is "
-                        f"unstable", step=self.step, time=self.time, quantity="dt")
-                if next_out is not None and self.time + dt > next_out - 1e-12 * max(1.0, next_out):
-                    dt = next_out - self.time
-                if self.time + dt > end_time:
-                    dt = end_time - self.time
+                dt = self._next_dt(end_time, next_out, min_dt)
                 for k, a in backup.items():
                     np.copyto(a, self.fields[k])
                 b_time, b_step = self.time, self.step
-                self.integrator.step(self, dt)
-                for op in self.host_ops:
-                    op.after_step(self)
-                self.dt = dt
-                self.time += dt
-                self.step += 1
+                self._advance(dt, t0)
                 steps_here += 1
-                self.stats.steps += 1
-                if self.stats.first_step_wall is None:
-                    self.stats.first_step_wall = _time.perf_counter() - t0
                 if self.step % guard_every == 0:
                     self.check_finite()
                     checked = self.step
-                due = False
-                if next_out is not None and self.time >= next_out - 1e-9 * max(1.0, out.every):
-                    due = True
-                    k_out += 1
-                    next_out = (k_out + 1) * out.every
-                elif out.every_steps is not None and self.step % out.every_steps == 0:
-                    due = True
+                due, k_out, next_out = self._frame_due(k_out, next_out)
                 if writer is not None and due:
                     if checked != self.step:
                         self.check_finite()
@@ -507,22 +485,7 @@ class Simulation:
             self.stats.loop_time += _time.perf_counter() - loop_start
             self.stats.wall_time += _time.perf_counter() - t0
             if writer is not None:
-                # the state before the failing step: keep it as the last frame if the guard passes it
-                # (with guard_every > 1 it was not checked when it was reached)
-                if checked != self.step and self.step != b_step:
-                    for k, a in backup.items():
-                        np.copyto(self.fields[k], a)
-                    self.time, self.step = b_time, b_step
-                good = checked == self.step
-                if not good:
-                    try:
-                        self.check_finite()
-                        good = True
-                    except SimulationError:
-                        good = False
-                if good and writer.last_step != self.step:
-                    writer.write_frame(self)
-                writer.finish(self, status=f"failed: {exc}")
+                self._finish_failed(writer, exc, backup, checked, b_time, b_step)
             raise
         self.stats.loop_time += _time.perf_counter() - loop_start
         self.stats.wall_time += _time.perf_counter() - t0
@@ -531,6 +494,62 @@ class Simulation:
                 writer.write_frame(self)
             writer.finish(self, status="complete")
         return self.stats
+
+    def _next_dt(self, end_time, next_out, min_dt) -> float:
+        """The next step's dt: the integrator's, refused below ``dt.min``, shortened to the next frame and the end."""
+        dt = self.time_step()
+        if not (dt >= min_dt) or not math.isfinite(dt):
+            raise SimulationError(
+                f"the time step collapsed to {dt:.3g} (below integrator.dt.min = {min_dt:g}); the run is "
+                f"unstable", step=self.step, time=self.time, quantity="dt")
+        if next_out is not None and self.time + dt > next_out - 1e-12 * max(1.0, next_out):
+            dt = next_out - self.time
+        if self.time + dt > end_time:
+            dt = end_time - self.time
+        return dt
+
+    def _advance(self, dt, t0) -> None:
+        """One step of ``dt``: the integrator, the host operations' ``after_step``, time, step and stats."""
+        self.integrator.step(self, dt)
+        for op in self.host_ops:
+            op.after_step(self)
+        self.dt = dt
+        self.time += dt
+        self.step += 1
+        self.stats.steps += 1
+        if self.stats.first_step_wall is None:
+            self.stats.first_step_wall = _time.perf_counter() - t0
+
+    def _frame_due(self, k_out, next_out):
+        """Whether a frame is due after this step (``output.every`` or ``every_steps``), and the next schedule."""
+        out = self.scenario.output
+        due = False
+        if next_out is not None and self.time >= next_out - 1e-9 * max(1.0, out.every):
+            due = True
+            k_out += 1
+            next_out = (k_out + 1) * out.every
+        elif out.every_steps is not None and self.step % out.every_steps == 0:
+            due = True
+        return due, k_out, next_out
+
+    def _finish_failed(self, writer, exc, backup, checked, b_time, b_step) -> None:
+        """Close the output of a failed run, its last frame the state before the failing step if it is finite."""
+        # the state before the failing step: keep it as the last frame if the guard passes it
+        # (with guard_every > 1 it was not checked when it was reached)
+        if checked != self.step and self.step != b_step:
+            for k, a in backup.items():
+                np.copyto(self.fields[k], a)
+            self.time, self.step = b_time, b_step
+        good = checked == self.step
+        if not good:
+            try:
+                self.check_finite()
+                good = True
+            except SimulationError:
+                good = False
+        if good and writer.last_step != self.step:
+            writer.write_frame(self)
+        writer.finish(self, status=f"failed: {exc}")
 
     def _saved_fields(self, writer) -> list[str]:
         names = {"x", "v"} | {s for s, _ in self.evolved}

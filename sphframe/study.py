@@ -321,15 +321,8 @@ def _machine() -> str:
     return f"{os.cpu_count()} CPU(s), {model}, {platform.system()} {platform.release()}"
 
 
-def run_study(scenario_path: str, varies: list, repeat: int = 1, sets=(), metric: str | None = None,
-              max_steps: int | None = None, use_dask: bool = True, scheduler: str | None = None,
-              n_workers: int | None = None, progress: Callable | None = None):
-    """Run the study and return its :class:`xarray.Dataset` (see the module docstring)."""
-    import xarray as xr
-
-    from . import __version__
-    from .scenario.load import apply_override, resolve, validate
-
+def _check_varies(varies: list, repeat: int) -> list:
+    """Parse the ``--vary`` options and refuse a bad ``--repeat``, no ``--vary`` or a key varied twice."""
     if repeat < 1:
         raise ScenarioError(f"--repeat must be at least 1, got {repeat}", path="--repeat")
     varies = [parse_vary(v) if isinstance(v, str) else v for v in varies]
@@ -342,12 +335,11 @@ def run_study(scenario_path: str, varies: list, repeat: int = 1, sets=(), metric
                 raise ScenarioError(f"the key '{k}' is varied twice", path="--vary")
             seen[k] = True
     _dim_names(varies)
-    data = resolve(scenario_path)
-    for s in sets:
-        apply_override(data, s)
-    validate(copy.deepcopy(data), str(scenario_path))  # the base scenario must be valid
-    m = metric_for(data, metric)
+    return varies
 
+
+def _case_specs(data, scenario_path, varies, repeat, sets, m, max_steps):
+    """The grid's shape, its case indices and one :func:`run_case` spec per case."""
     shape = [len(v.values) for v in varies] + [repeat]
     cases = list(itertools.product(*[range(n) for n in shape]))
     specs = []
@@ -358,55 +350,55 @@ def run_study(scenario_path: str, varies: list, repeat: int = 1, sets=(), metric
         label = " ".join(f"{v.name}={_fmt(v.values[k][0])}" for v, k in zip(varies, idx[:-1]))
         specs.append({"data": data, "source": str(scenario_path), "overrides": ov, "metric": m.name,
                       "max_steps": max_steps, "label": label + (f" repeat={idx[-1]}" if repeat > 1 else "")})
+    return shape, cases, specs
 
-    t0 = _time.perf_counter()
-    results: list = [None] * len(specs)
-    cluster_info = "serial (in process)"
-    if use_dask:
-        try:
-            from dask.distributed import Client, LocalCluster, as_completed
-        except ImportError:
-            raise ScenarioError("a study runs on Dask distributed, which is not installed: pip install "
-                                "'sphframe[study]' (or \"dask[distributed]\"), or run it with --no-dask") from None
-        import logging
 
-        cluster = None
-        try:
-            if scheduler:
-                try:
-                    client = Client(scheduler, timeout=10)
-                except (OSError, TimeoutError, ValueError) as exc:
-                    raise ScenarioError(f"cannot connect to the Dask scheduler '{scheduler}' ({exc})",
-                                        path="--scheduler") from None
-                cluster_info = f"dask scheduler {scheduler}"
-            else:
-                nw = n_workers or max(1, min(len(specs), os.cpu_count() or 1))
-                cluster = LocalCluster(n_workers=nw, threads_per_worker=1, processes=True, dashboard_address=None,
-                                       silence_logs=logging.ERROR)
-                client = Client(cluster)
-                cluster_info = f"dask LocalCluster, {nw} worker processes x 1 thread"
+def _run_cases_dask(specs, results, t0, scheduler, n_workers, progress) -> str:
+    """Run the cases on Dask distributed (a scheduler or a LocalCluster) into ``results``; the executor's description."""
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ScenarioError("a study runs on Dask distributed, which is not installed: pip install "
+                            "'sphframe[study]' (or \"dask[distributed]\"), or run it with --no-dask") from None
+    import logging
+
+    cluster = None
+    try:
+        if scheduler:
             try:
-                futures = {client.submit(run_case, s, pure=False, key=f"sphframe-case-{k}-{os.getpid()}-{t0}"): k
-                           for k, s in enumerate(specs)}
-                for fut in as_completed(futures):
-                    k = futures[fut]
-                    try:
-                        results[k] = fut.result()
-                    except Exception as exc:  # noqa: BLE001 - a lost worker: the case failed
-                        results[k] = {"error": f"{type(exc).__name__}: {exc}"}
-                    if progress:
-                        progress(k, specs[k], results[k])
-            finally:
-                client.close()
+                client = Client(scheduler, timeout=10)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ScenarioError(f"cannot connect to the Dask scheduler '{scheduler}' ({exc})",
+                                    path="--scheduler") from None
+            cluster_info = f"dask scheduler {scheduler}"
+        else:
+            nw = n_workers or max(1, min(len(specs), os.cpu_count() or 1))
+            cluster = LocalCluster(n_workers=nw, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.ERROR)
+            client = Client(cluster)
+            cluster_info = f"dask LocalCluster, {nw} worker processes x 1 thread"
+        try:
+            futures = {client.submit(run_case, s, pure=False, key=f"sphframe-case-{k}-{os.getpid()}-{t0}"): k
+                       for k, s in enumerate(specs)}
+            for fut in as_completed(futures):
+                k = futures[fut]
+                try:
+                    results[k] = fut.result()
+                except Exception as exc:  # noqa: BLE001 - a lost worker: the case failed
+                    results[k] = {"error": f"{type(exc).__name__}: {exc}"}
+                if progress:
+                    progress(k, specs[k], results[k])
         finally:
-            if cluster is not None:
-                cluster.close()
-    else:
-        for k, s in enumerate(specs):
-            results[k] = run_case(s)
-            if progress:
-                progress(k, s, results[k])
-    elapsed = _time.perf_counter() - t0
+            client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
+    return cluster_info
+
+
+def _study_variables(varies, repeat, m, shape, cases, results):
+    """The dataset's dimensions, coordinates (the varied values, ``repeat``) and data variables."""
+    import xarray as xr
 
     dims = [v.name for v in varies] + ["repeat"]
     coords = {}
@@ -435,6 +427,39 @@ def run_study(scenario_path: str, varies: list, repeat: int = 1, sets=(), metric
         host[idx] = r.get("host", "") or ""
     data_vars["error"] = (dims, err, {"long_name": LONG_NAMES["error"]})
     data_vars["host"] = (dims, host, {"long_name": "machine that ran the case"})
+    return coords, data_vars
+
+
+def run_study(scenario_path: str, varies: list, repeat: int = 1, sets=(), metric: str | None = None,
+              max_steps: int | None = None, use_dask: bool = True, scheduler: str | None = None,
+              n_workers: int | None = None, progress: Callable | None = None):
+    """Run the study and return its :class:`xarray.Dataset` (see the module docstring)."""
+    import xarray as xr
+
+    from . import __version__
+    from .scenario.load import apply_override, resolve, validate
+
+    varies = _check_varies(varies, repeat)
+    data = resolve(scenario_path)
+    for s in sets:
+        apply_override(data, s)
+    validate(copy.deepcopy(data), str(scenario_path))  # the base scenario must be valid
+    m = metric_for(data, metric)
+    shape, cases, specs = _case_specs(data, scenario_path, varies, repeat, sets, m, max_steps)
+
+    t0 = _time.perf_counter()
+    results: list = [None] * len(specs)
+    cluster_info = "serial (in process)"
+    if use_dask:
+        cluster_info = _run_cases_dask(specs, results, t0, scheduler, n_workers, progress)
+    else:
+        for k, s in enumerate(specs):
+            results[k] = run_case(s)
+            if progress:
+                progress(k, s, results[k])
+    elapsed = _time.perf_counter() - t0
+
+    coords, data_vars = _study_variables(varies, repeat, m, shape, cases, results)
     ds = xr.Dataset(data_vars, coords=coords)
     ds.attrs.update({
         "title": f"sphframe study of {os.path.basename(str(scenario_path))}",

@@ -109,31 +109,7 @@ class SPHAccessor:
             out[name] = (da.dims, da.values, da.attrs)
         if "linear_momentum" in out:
             out["momentum"] = out["linear_momentum"]  # the earlier name of the same series
-        units = {"radius_equivalent": "length", "radius_profile": "length", "central_density": "mass length-3"}
-        descriptions = {
-            "kinetic_energy": "total kinetic energy sum m v^2/2",
-            "internal_energy": "total internal energy sum m U",
-            "total_energy": "kinetic + internal energy",
-            "angular_momentum": "angular momentum about the centre of mass",
-            "radius_equivalent": "radius of the disk/ball of volume sum m/rho",
-            "radius_profile": "radius where the radial density profile falls to half its central value",
-            "central_density": "mean density deeper than 'exclude' below the surface",
-            "central_pressure": "mean total pressure (p + p_coh) deeper than 'exclude' below the surface",
-            "mean_temperature": "mass-weighted mean temperature",
-            "clustering_index": "std/mean of nearest-neighbour distances (rings and clusters raise it)",
-            "n_clusters": "connected groups of particles linked closer than 2 spacings",
-            "max_speed": "largest particle speed",
-            "orientation": "angle of the long principal axis of the mass distribution (radians, unwrapped mod pi)",
-            "elongation": "ratio of the principal second moments (1 for a disk)",
-            "deformation": "(Ixx - Iyy) / (Ixx + Iyy) about the centre of mass (signed n = 2 deformation)",
-            "momentum": "total linear momentum",
-            "centre_of_mass": "centre of mass",
-        }
-        for k, d in descriptions.items():
-            if k not in out:
-                continue
-            out[k].attrs["long_name"] = d
-            out[k].attrs["units"] = units.get(k, "1" if k in ("clustering_index", "n_clusters") else "")
+        _describe_time_series(out)
         out.attrs["exclude"] = exclude
         out.attrs["source_scenario"] = ds.attrs.get("title", "")
         return out
@@ -203,6 +179,37 @@ def _support_ratio(ds) -> float:
         return float(default_registry().get("kernel", a["kernel"]).q_max)
     except Exception:  # noqa: BLE001 - an unknown or foreign kernel: the Lucy convention
         return 1.0
+
+
+_TIME_SERIES_UNITS = {"radius_equivalent": "length", "radius_profile": "length", "central_density": "mass length-3"}
+_TIME_SERIES_DESCRIPTIONS = {
+    "kinetic_energy": "total kinetic energy sum m v^2/2",
+    "internal_energy": "total internal energy sum m U",
+    "total_energy": "kinetic + internal energy",
+    "angular_momentum": "angular momentum about the centre of mass",
+    "radius_equivalent": "radius of the disk/ball of volume sum m/rho",
+    "radius_profile": "radius where the radial density profile falls to half its central value",
+    "central_density": "mean density deeper than 'exclude' below the surface",
+    "central_pressure": "mean total pressure (p + p_coh) deeper than 'exclude' below the surface",
+    "mean_temperature": "mass-weighted mean temperature",
+    "clustering_index": "std/mean of nearest-neighbour distances (rings and clusters raise it)",
+    "n_clusters": "connected groups of particles linked closer than 2 spacings",
+    "max_speed": "largest particle speed",
+    "orientation": "angle of the long principal axis of the mass distribution (radians, unwrapped mod pi)",
+    "elongation": "ratio of the principal second moments (1 for a disk)",
+    "deformation": "(Ixx - Iyy) / (Ixx + Iyy) about the centre of mass (signed n = 2 deformation)",
+    "momentum": "total linear momentum",
+    "centre_of_mass": "centre of mass",
+}
+
+
+def _describe_time_series(out: xr.Dataset) -> None:
+    """Set ``long_name`` and ``units`` of the time series of :meth:`time_series` that ``out`` holds."""
+    for k, d in _TIME_SERIES_DESCRIPTIONS.items():
+        if k not in out:
+            continue
+        out[k].attrs["long_name"] = d
+        out[k].attrs["units"] = _TIME_SERIES_UNITS.get(k, "1" if k in ("clustering_index", "n_clusters") else "")
 
 
 def _cohesion_length(ds, h):

@@ -25,6 +25,7 @@ Inside a pair loop, for each particle i (parallel over i, gather form: no write 
 """
 from __future__ import annotations
 
+import functools
 import glob
 import hashlib
 import importlib.util
@@ -124,131 +125,169 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
     entry_points = []
     parts_meta: dict[str, list] = {}
     for plan in plans:
-        fields_used: list[str] = []
-        for items in (plan.pair_ops, plan.particle_ops):
-            for item in items:
-                for f in item[2]:
-                    if f not in fields_used:
-                        fields_used.append(_identifier(f, "field name"))
-        for f, _ in plan.zero_rates:
-            if f not in fields_used:
-                fields_used.append(_identifier(f, "field name"))
-        fields_used.sort(key=field_order.index)
-        written = {f for f, _ in plan.zero_rates}
-        readonly: set[str] = set()
-        for item in plan.pair_ops + plan.particle_ops:
-            op = ops.get(item[0])
-            writes = set(op.writes) if op is not None else set(item[2])
-            written |= writes & set(item[2])
-            readonly |= set(item[2]) - writes
-        w_fields = [f for f in fields_used if f in written]
-        r_fields = [f for f in fields_used if f in readonly]
-        optags = [item[0] for item in plan.pair_ops + plan.particle_ops]
-        consts = [f"C_{t}" for t in optags] + [f"K{k}" for k in plan.hs]
-        outer = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in fields_used] + consts
-        inner = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields] + [f"R_{f}" for f in r_fields]
-        inner += consts
         name = f"loop_{plan.index}"
-        entry_points.append((name, fields_used, optags, list(plan.hs)))
         meta = parts_meta[name] = []
-        lines.append("@numba.njit(**_PARALLEL)")
-        lines.append(f"def _{name}({', '.join(inner)}):")
-        lines.append("    n = x.shape[0]")
-        if plan.pair_ops:
-            # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
-            # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
-            # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
-            for d in range(dim):
-                if periodic[d]:
-                    lines.append(f"    L{d} = box[{d}]")
-                    lines.append(f"    IL{d} = 1.0 / box[{d}]")
-        lines.append("    for i in numba.prange(n):")
-        body = []
-        for f, shape in plan.zero_rates:
-            if shape == "scalar":
-                body.append(f"F_{f}[i] = 0.0")
-            elif shape == "vector":
-                body += [f"F_{f}[i, {d}] = 0.0" for d in range(dim)]
-            else:
-                body += [f"F_{f}[i, {a}, {b}] = 0.0" for a in range(dim) for b in range(dim)]
-
-        def call(item, part, extra="", dx=None):
-            tag, comp, arrays = item[0], item[1], item[2]
-            func = getattr(comp, part)
-            fn = alias(func, f"{tag}_{part}")
-            op = ops.get(tag)
-            writes = set(op.writes) if op is not None else set(arrays)
-            names = [f"F_{f}" if f in writes else f"R_{f}" for f in arrays]
-            args = [p for p in (extra, ", ".join(names), f"C_{tag}") if p]
-            mod, qual = _ref(func)
-            who = label(op) if op is not None else f"operation {tag}"
-            meta.append({"tag": tag, "part": part, "function": f"{mod}:{qual}", "label": who, "dx": dx,
-                         "arrays": names})
-            return [f"# {who}: {part} {mod}:{qual}", f"{fn}({', '.join(args)})"]
-
-        if plan.pair_ops:
-            for item in plan.pair_ops:
-                if item[1].init is not None:
-                    body += call(item, "init", "i")
-            # dx as an array only for parts that did not opt in to the tuple (the array, passed to
-            # a compiled call, costs a reference-counted object per call; see Compiled.dx_tuple)
-            dx_array = any(not getattr(item[1], "dx_tuple", False) for item in plan.pair_ops)
-            if dx_array:
-                body.append(f"dx = np.empty({dim})")
-            body.append("for kk in range(nbr_start[i], nbr_start[i + 1]):")
-            inner_b = ["j = nbr_idx[kk]"]
-            for d in range(dim):
-                inner_b.append(f"e{d} = x[i, {d}] - x[j, {d}]")
-                if periodic[d]:
-                    inner_b.append(f"e{d} -= L{d} * np.rint(e{d} * IL{d})")
-                if dx_array:
-                    inner_b.append(f"dx[{d}] = e{d}")
-            inner_b.append("dxt = (" + ", ".join(f"e{d}" for d in range(dim)) + ",)")
-            inner_b.append("r = np.sqrt(" + " + ".join(f"e{d} * e{d}" for d in range(dim)) + ")")
-            for k in plan.hs:
-                inner_b.append(f"q{k} = r * K{k}[0]")
-                inner_b.append(f"if q{k} < {float(kernel_cls.q_max)!r}:")
-                inner_b.append(f"    w{k} = K{k}[1] * {kf}(q{k})")
-                inner_b.append(f"    dwr{k} = K{k}[2] * {kdf}(q{k}) / r if r > 0.0 else 0.0")
-                for item in plan.pair_ops:
-                    if item[3] == k:
-                        tup = getattr(item[1], "dx_tuple", False)
-                        dxn = "dxt" if tup else "dx"
-                        inner_b += ["    " + s for s in call(item, "pair", f"i, j, {dxn}, r, w{k}, dwr{k}",
-                                                             dx="tuple" if tup else "array")]
-            body += ["    " + s for s in inner_b]
-            for item in plan.pair_ops:
-                if item[1].post is not None:
-                    body += call(item, "post", "i")
-        for item in plan.particle_ops:
-            comp = item[1]
-            if comp.particle is not None:
-                body += call(item, "particle", "i")
-            else:  # a particle-only op given as init/post parts
-                for part in ("init", "post"):
-                    if getattr(comp, part) is not None:
-                        body += call(item, part, "i")
-        if not body:
-            body = ["pass"]
-        lines += ["        " + s for s in body]
-        lines.append("")
-        lines.append("")
-        # the entry point: read-only views of the fields this loop only reads, then the compiled loop
-        call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
-        call_args += [f"_ro(F_{f})" for f in r_fields] + consts
-        lines.append(f"def {name}({', '.join(outer)}):")
-        lines.append(f"    return _{name}({', '.join(call_args)})")
-        lines.append("")
-        lines.append("")
-        lines.append(f"def {name}_args({', '.join(outer)}):")
-        lines.append(f"    return ({', '.join(call_args)},)")
-        lines.append("")
-        lines.append("")
+        call = functools.partial(_call, alias, ops, meta)
+        loop_lines, entry = _loop_lines(plan, dim, periodic, kernel_cls, field_order, ops, call, kf, kdf)
+        entry_points.append(entry)
+        lines += loop_lines
     lines.append(f"PARTS = {parts_meta!r}")
     src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=[
         "from sphframe.compile.runtime import readonly as _ro"])
     modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
     return src, fingerprint(src, modules), entry_points
+
+
+def _loop_fields(plan: LoopPlan, field_order: list[str], ops: dict):
+    """The fields a loop uses (in ``field_order``), those it writes and those it only reads."""
+    fields_used: list[str] = []
+    for items in (plan.pair_ops, plan.particle_ops):
+        for item in items:
+            for f in item[2]:
+                if f not in fields_used:
+                    fields_used.append(_identifier(f, "field name"))
+    for f, _ in plan.zero_rates:
+        if f not in fields_used:
+            fields_used.append(_identifier(f, "field name"))
+    fields_used.sort(key=field_order.index)
+    written = {f for f, _ in plan.zero_rates}
+    readonly: set[str] = set()
+    for item in plan.pair_ops + plan.particle_ops:
+        op = ops.get(item[0])
+        writes = set(op.writes) if op is not None else set(item[2])
+        written |= writes & set(item[2])
+        readonly |= set(item[2]) - writes
+    w_fields = [f for f in fields_used if f in written]
+    r_fields = [f for f in fields_used if f in readonly]
+    return fields_used, w_fields, r_fields
+
+
+def _call(alias, ops: dict, meta: list, item, part, extra="", dx=None) -> list[str]:
+    """The comment and the call of one part of a plan item; records it in ``meta`` (``PARTS``)."""
+    tag, comp, arrays = item[0], item[1], item[2]
+    func = getattr(comp, part)
+    fn = alias(func, f"{tag}_{part}")
+    op = ops.get(tag)
+    writes = set(op.writes) if op is not None else set(arrays)
+    names = [f"F_{f}" if f in writes else f"R_{f}" for f in arrays]
+    args = [p for p in (extra, ", ".join(names), f"C_{tag}") if p]
+    mod, qual = _ref(func)
+    who = label(op) if op is not None else f"operation {tag}"
+    meta.append({"tag": tag, "part": part, "function": f"{mod}:{qual}", "label": who, "dx": dx,
+                 "arrays": names})
+    return [f"# {who}: {part} {mod}:{qual}", f"{fn}({', '.join(args)})"]
+
+
+def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, call, kf, kdf):
+    """The source lines of one fused loop (compiled ``_loop_k``, entry ``loop_k``, ``loop_k_args``)
+    and its entry point ``(name, fields, operation tags, smoothing-length indices)``."""
+    fields_used, w_fields, r_fields = _loop_fields(plan, field_order, ops)
+    optags = [item[0] for item in plan.pair_ops + plan.particle_ops]
+    consts = [f"C_{t}" for t in optags] + [f"K{k}" for k in plan.hs]
+    outer = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in fields_used] + consts
+    inner = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields] + [f"R_{f}" for f in r_fields]
+    inner += consts
+    name = f"loop_{plan.index}"
+    lines = []
+    lines.append("@numba.njit(**_PARALLEL)")
+    lines.append(f"def _{name}({', '.join(inner)}):")
+    lines.append("    n = x.shape[0]")
+    if plan.pair_ops:
+        # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
+        # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
+        # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
+        for d in range(dim):
+            if periodic[d]:
+                lines.append(f"    L{d} = box[{d}]")
+                lines.append(f"    IL{d} = 1.0 / box[{d}]")
+    lines.append("    for i in numba.prange(n):")
+    body = _zero_rates_body(plan, dim)
+    if plan.pair_ops:
+        body += _pair_body(plan, dim, periodic, kernel_cls, call, kf, kdf)
+    body += _particle_body(plan, call)
+    if not body:
+        body = ["pass"]
+    lines += ["        " + s for s in body]
+    lines.append("")
+    lines.append("")
+    # the entry point: read-only views of the fields this loop only reads, then the compiled loop
+    call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
+    call_args += [f"_ro(F_{f})" for f in r_fields] + consts
+    lines.append(f"def {name}({', '.join(outer)}):")
+    lines.append(f"    return _{name}({', '.join(call_args)})")
+    lines.append("")
+    lines.append("")
+    lines.append(f"def {name}_args({', '.join(outer)}):")
+    lines.append(f"    return ({', '.join(call_args)},)")
+    lines.append("")
+    lines.append("")
+    return lines, (name, fields_used, optags, list(plan.hs))
+
+
+def _zero_rates_body(plan: LoopPlan, dim: int) -> list[str]:
+    """The statements that zero the rates a loop accumulates into, for particle ``i``."""
+    body = []
+    for f, shape in plan.zero_rates:
+        if shape == "scalar":
+            body.append(f"F_{f}[i] = 0.0")
+        elif shape == "vector":
+            body += [f"F_{f}[i, {d}] = 0.0" for d in range(dim)]
+        else:
+            body += [f"F_{f}[i, {a}, {b}] = 0.0" for a in range(dim) for b in range(dim)]
+    return body
+
+
+def _pair_body(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, kdf) -> list[str]:
+    """The pair operations' statements for particle ``i``: init parts, the neighbour loop, post parts."""
+    body = []
+    for item in plan.pair_ops:
+        if item[1].init is not None:
+            body += call(item, "init", "i")
+    # dx as an array only for parts that did not opt in to the tuple (the array, passed to
+    # a compiled call, costs a reference-counted object per call; see Compiled.dx_tuple)
+    dx_array = any(not getattr(item[1], "dx_tuple", False) for item in plan.pair_ops)
+    if dx_array:
+        body.append(f"dx = np.empty({dim})")
+    body.append("for kk in range(nbr_start[i], nbr_start[i + 1]):")
+    inner_b = ["j = nbr_idx[kk]"]
+    for d in range(dim):
+        inner_b.append(f"e{d} = x[i, {d}] - x[j, {d}]")
+        if periodic[d]:
+            inner_b.append(f"e{d} -= L{d} * np.rint(e{d} * IL{d})")
+        if dx_array:
+            inner_b.append(f"dx[{d}] = e{d}")
+    inner_b.append("dxt = (" + ", ".join(f"e{d}" for d in range(dim)) + ",)")
+    inner_b.append("r = np.sqrt(" + " + ".join(f"e{d} * e{d}" for d in range(dim)) + ")")
+    for k in plan.hs:
+        inner_b.append(f"q{k} = r * K{k}[0]")
+        inner_b.append(f"if q{k} < {float(kernel_cls.q_max)!r}:")
+        inner_b.append(f"    w{k} = K{k}[1] * {kf}(q{k})")
+        inner_b.append(f"    dwr{k} = K{k}[2] * {kdf}(q{k}) / r if r > 0.0 else 0.0")
+        for item in plan.pair_ops:
+            if item[3] == k:
+                tup = getattr(item[1], "dx_tuple", False)
+                dxn = "dxt" if tup else "dx"
+                inner_b += ["    " + s for s in call(item, "pair", f"i, j, {dxn}, r, w{k}, dwr{k}",
+                                                     dx="tuple" if tup else "array")]
+    body += ["    " + s for s in inner_b]
+    for item in plan.pair_ops:
+        if item[1].post is not None:
+            body += call(item, "post", "i")
+    return body
+
+
+def _particle_body(plan: LoopPlan, call) -> list[str]:
+    """The particle operations' statements for particle ``i`` (a particle part, or init/post parts)."""
+    body = []
+    for item in plan.particle_ops:
+        comp = item[1]
+        if comp.particle is not None:
+            body += call(item, "particle", "i")
+        else:  # a particle-only op given as init/post parts
+            for part in ("init", "post"):
+                if getattr(comp, part) is not None:
+                    body += call(item, part, "i")
+    return body
 
 
 #: modules every generated module depends on (their source is part of its fingerprint)

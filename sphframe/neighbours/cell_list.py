@@ -434,6 +434,60 @@ def _compress_axis(ucell, k, periodic, ncell, coords):
 
 
 @njit(**JIT)
+def _dense_tables(ucell, cmin, ncf, coords, n):
+    """Dense grid: fills ``coords`` and ``n``; returns ``(order, cell_start, skeys, ukeys)``, the
+    particles sorted by cell with a stable counting sort and each cell's start (keys empty)."""
+    npart, dim = ucell.shape
+    order = np.empty(npart, np.int64)
+    for k in range(dim):
+        n[k] = np.int64(ncf[k])
+    for i in range(npart):
+        for k in range(dim):
+            coords[i, k] = np.int64(ucell[i, k] - cmin[k])
+    ncell = n[0] * n[1] * n[2]
+    cell_start = np.zeros(ncell + 1, np.int64)
+    cid = np.empty(npart, np.int64)
+    for i in range(npart):
+        c = coords[i, 0]
+        if dim > 1:
+            c += n[0] * coords[i, 1]
+        if dim > 2:
+            c += n[0] * n[1] * coords[i, 2]
+        cid[i] = c
+        cell_start[c + 1] += 1
+    for c in range(ncell):
+        cell_start[c + 1] += cell_start[c]
+    cursor = cell_start[:-1].copy()
+    for i in range(npart):  # stable counting sort: ascending i inside every cell
+        order[cursor[cid[i]]] = i
+        cursor[cid[i]] += 1
+    skeys = np.empty(0, np.int64)
+    ukeys = np.empty(0, np.int64)
+    return order, cell_start, skeys, ukeys
+
+
+@njit(**JIT)
+def _sparse_tables(ucell, periodic, ncf, coords, n):
+    """Sparse grid: fills ``coords`` (compressed axes) and ``n``; returns ``(order, cell_start,
+    skeys, ukeys)``, the particles stably sorted by cell key and the sorted keys (cell_start empty)."""
+    dim = ucell.shape[1]
+    for k in range(dim):
+        n[k] = _compress_axis(ucell, k, periodic[k], ncf[k], coords)
+    key = coords[:, 0].copy()
+    if dim > 1:
+        key += n[0] * coords[:, 1]
+    if dim == 3:
+        ukeys = np.unique(key)
+        key = np.searchsorted(ukeys, key).astype(np.int64) + ukeys.shape[0] * coords[:, 2]
+    else:
+        ukeys = np.empty(0, np.int64)
+    order = np.argsort(key, kind="mergesort").astype(np.int64)  # stable, as above
+    skeys = key[order]
+    cell_start = np.empty(0, np.int64)
+    return order, cell_start, skeys, ukeys
+
+
+@njit(**JIT)
 def _setup(x, cutoff, lo, hi, periodic, method):
     """Grid, cell of every particle, cell lookup tables and the cell-sorted positions.
 
@@ -501,47 +555,11 @@ def _setup(x, cutoff, lo, hi, periodic, method):
 
     coords = np.empty((npart, dim), np.int64)
     n = np.ones(3, np.int64)
-    order = np.empty(npart, np.int64)
     three = dim == 3
     if dense:
-        for k in range(dim):
-            n[k] = np.int64(ncf[k])
-        for i in range(npart):
-            for k in range(dim):
-                coords[i, k] = np.int64(ucell[i, k] - cmin[k])
-        ncell = n[0] * n[1] * n[2]
-        cell_start = np.zeros(ncell + 1, np.int64)
-        cid = np.empty(npart, np.int64)
-        for i in range(npart):
-            c = coords[i, 0]
-            if dim > 1:
-                c += n[0] * coords[i, 1]
-            if dim > 2:
-                c += n[0] * n[1] * coords[i, 2]
-            cid[i] = c
-            cell_start[c + 1] += 1
-        for c in range(ncell):
-            cell_start[c + 1] += cell_start[c]
-        cursor = cell_start[:-1].copy()
-        for i in range(npart):  # stable counting sort: ascending i inside every cell
-            order[cursor[cid[i]]] = i
-            cursor[cid[i]] += 1
-        skeys = np.empty(0, np.int64)
-        ukeys = np.empty(0, np.int64)
+        order, cell_start, skeys, ukeys = _dense_tables(ucell, cmin, ncf, coords, n)
     else:
-        for k in range(dim):
-            n[k] = _compress_axis(ucell, k, periodic[k], ncf[k], coords)
-        key = coords[:, 0].copy()
-        if dim > 1:
-            key += n[0] * coords[:, 1]
-        if three:
-            ukeys = np.unique(key)
-            key = np.searchsorted(ukeys, key).astype(np.int64) + ukeys.shape[0] * coords[:, 2]
-        else:
-            ukeys = np.empty(0, np.int64)
-        order = np.argsort(key, kind="mergesort").astype(np.int64)  # stable, as above
-        skeys = key[order]
-        cell_start = np.empty(0, np.int64)
+        order, cell_start, skeys, ukeys = _sparse_tables(ucell, periodic, ncf, coords, n)
 
     xs = np.empty_like(x)
     for t in range(npart):
