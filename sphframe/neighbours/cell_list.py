@@ -434,67 +434,9 @@ def _compress_axis(ucell, k, periodic, ncell, coords):
 
 
 @njit(**JIT)
-def _dense_tables(ucell, cmin, ncf, coords, n):
-    """Dense grid: fills ``coords`` and ``n``; returns ``(order, cell_start, skeys, ukeys)``, the
-    particles sorted by cell with a stable counting sort and each cell's start (keys empty)."""
-    npart, dim = ucell.shape
-    order = np.empty(npart, np.int64)
-    for k in range(dim):
-        n[k] = np.int64(ncf[k])
-    for i in range(npart):
-        for k in range(dim):
-            coords[i, k] = np.int64(ucell[i, k] - cmin[k])
-    ncell = n[0] * n[1] * n[2]
-    cell_start = np.zeros(ncell + 1, np.int64)
-    cid = np.empty(npart, np.int64)
-    for i in range(npart):
-        c = coords[i, 0]
-        if dim > 1:
-            c += n[0] * coords[i, 1]
-        if dim > 2:
-            c += n[0] * n[1] * coords[i, 2]
-        cid[i] = c
-        cell_start[c + 1] += 1
-    for c in range(ncell):
-        cell_start[c + 1] += cell_start[c]
-    cursor = cell_start[:-1].copy()
-    for i in range(npart):  # stable counting sort: ascending i inside every cell
-        order[cursor[cid[i]]] = i
-        cursor[cid[i]] += 1
-    skeys = np.empty(0, np.int64)
-    ukeys = np.empty(0, np.int64)
-    return order, cell_start, skeys, ukeys
-
-
-@njit(**JIT)
-def _sparse_tables(ucell, periodic, ncf, coords, n):
-    """Sparse grid: fills ``coords`` (compressed axes) and ``n``; returns ``(order, cell_start,
-    skeys, ukeys)``, the particles stably sorted by cell key and the sorted keys (cell_start empty)."""
-    dim = ucell.shape[1]
-    for k in range(dim):
-        n[k] = _compress_axis(ucell, k, periodic[k], ncf[k], coords)
-    key = coords[:, 0].copy()
-    if dim > 1:
-        key += n[0] * coords[:, 1]
-    if dim == 3:
-        ukeys = np.unique(key)
-        key = np.searchsorted(ukeys, key).astype(np.int64) + ukeys.shape[0] * coords[:, 2]
-    else:
-        ukeys = np.empty(0, np.int64)
-    order = np.argsort(key, kind="mergesort").astype(np.int64)  # stable, as above
-    skeys = key[order]
-    cell_start = np.empty(0, np.int64)
-    return order, cell_start, skeys, ukeys
-
-
-@njit(**JIT)
-def _setup(x, cutoff, lo, hi, periodic, method):
-    """Grid, cell of every particle, cell lookup tables and the cell-sorted positions.
-
-    Returns ``(status, lookup)``; ``lookup`` are the arguments of the two passes after ``x``.
-    (The parallel passes are called from Python, not from here: a cached serial function that
-    calls parallel ones can crash when loaded from numba's cache, numba issue #8578.)
-    """
+def _particle_cells(x, cutoff, lo, hi, periodic):
+    """Cell of every particle (as floats), its search extension flags, the box and the grid size:
+    ``(finite, box, ncf, cmin, ucell, ext)``; ``finite`` is False at the first non-finite coordinate."""
     npart, dim = x.shape
     box = np.zeros(dim)
     ncf = np.ones(dim)
@@ -522,7 +464,7 @@ def _setup(x, cutoff, lo, hi, periodic, method):
         for i in range(npart):
             v = x[i, k]
             if not np.isfinite(v):
-                return _NONFINITE, _empty_lookup(dim, periodic)
+                return False, box, ncf, cmin, ucell, ext
             u = (v - base) / side + _GRID_SHIFT
             if per and (u < 0.0 or u >= nck):
                 u = u - nck * np.floor(u / nck)
@@ -545,6 +487,21 @@ def _setup(x, cutoff, lo, hi, periodic, method):
         else:  # the grid spans the particles: cells floor(u_min) .. floor(u_max)
             cmin[k] = lowest
             ncf[k] = highest - lowest + 1.0
+    return True, box, ncf, cmin, ucell, ext
+
+
+@njit(**JIT)
+def _setup(x, cutoff, lo, hi, periodic, method):
+    """Grid, cell of every particle, cell lookup tables and the cell-sorted positions.
+
+    Returns ``(status, lookup)``; ``lookup`` are the arguments of the two passes after ``x``.
+    (The parallel passes are called from Python, not from here: a cached serial function that
+    calls parallel ones can crash when loaded from numba's cache, numba issue #8578.)
+    """
+    npart, dim = x.shape
+    finite, box, ncf, cmin, ucell, ext = _particle_cells(x, cutoff, lo, hi, periodic)
+    if not finite:
+        return _NONFINITE, _empty_lookup(dim, periodic)
 
     total = 1.0
     for k in range(dim):
@@ -555,11 +512,47 @@ def _setup(x, cutoff, lo, hi, periodic, method):
 
     coords = np.empty((npart, dim), np.int64)
     n = np.ones(3, np.int64)
+    order = np.empty(npart, np.int64)
     three = dim == 3
     if dense:
-        order, cell_start, skeys, ukeys = _dense_tables(ucell, cmin, ncf, coords, n)
+        for k in range(dim):
+            n[k] = np.int64(ncf[k])
+        for i in range(npart):
+            for k in range(dim):
+                coords[i, k] = np.int64(ucell[i, k] - cmin[k])
+        ncell = n[0] * n[1] * n[2]
+        cell_start = np.zeros(ncell + 1, np.int64)
+        cid = np.empty(npart, np.int64)
+        for i in range(npart):
+            c = coords[i, 0]
+            if dim > 1:
+                c += n[0] * coords[i, 1]
+            if dim > 2:
+                c += n[0] * n[1] * coords[i, 2]
+            cid[i] = c
+            cell_start[c + 1] += 1
+        for c in range(ncell):
+            cell_start[c + 1] += cell_start[c]
+        cursor = cell_start[:-1].copy()
+        for i in range(npart):  # stable counting sort: ascending i inside every cell
+            order[cursor[cid[i]]] = i
+            cursor[cid[i]] += 1
+        skeys = np.empty(0, np.int64)
+        ukeys = np.empty(0, np.int64)
     else:
-        order, cell_start, skeys, ukeys = _sparse_tables(ucell, periodic, ncf, coords, n)
+        for k in range(dim):
+            n[k] = _compress_axis(ucell, k, periodic[k], ncf[k], coords)
+        key = coords[:, 0].copy()
+        if dim > 1:
+            key += n[0] * coords[:, 1]
+        if three:
+            ukeys = np.unique(key)
+            key = np.searchsorted(ukeys, key).astype(np.int64) + ukeys.shape[0] * coords[:, 2]
+        else:
+            ukeys = np.empty(0, np.int64)
+        order = np.argsort(key, kind="mergesort").astype(np.int64)  # stable, as above
+        skeys = key[order]
+        cell_start = np.empty(0, np.int64)
 
     xs = np.empty_like(x)
     for t in range(npart):
