@@ -435,6 +435,7 @@ class Simulation:
             numba.set_num_threads(previous)
 
     def _run(self, end_time, max_steps, writer, progress) -> RunStats:
+        """The time loop of :meth:`run`: steps, the finiteness guard, the frames, and the output of a failed run."""
         run = self.scenario.run
         end_time = run.end_time if end_time is None else end_time
         max_steps = run.max_steps if max_steps is None else max_steps
