@@ -434,13 +434,9 @@ def _compress_axis(ucell, k, periodic, ncell, coords):
 
 
 @njit(**JIT)
-def _setup(x, cutoff, lo, hi, periodic, method):
-    """Grid, cell of every particle, cell lookup tables and the cell-sorted positions.
-
-    Returns ``(status, lookup)``; ``lookup`` are the arguments of the two passes after ``x``.
-    (The parallel passes are called from Python, not from here: a cached serial function that
-    calls parallel ones can crash when loaded from numba's cache, numba issue #8578.)
-    """
+def _particle_cells(x, cutoff, lo, hi, periodic):
+    """Cell of every particle (as floats), its search extension flags, the box and the grid size:
+    ``(finite, box, ncf, cmin, ucell, ext)``; ``finite`` is False at the first non-finite coordinate."""
     npart, dim = x.shape
     box = np.zeros(dim)
     ncf = np.ones(dim)
@@ -468,7 +464,7 @@ def _setup(x, cutoff, lo, hi, periodic, method):
         for i in range(npart):
             v = x[i, k]
             if not np.isfinite(v):
-                return _NONFINITE, _empty_lookup(dim, periodic)
+                return False, box, ncf, cmin, ucell, ext
             u = (v - base) / side + _GRID_SHIFT
             if per and (u < 0.0 or u >= nck):
                 u = u - nck * np.floor(u / nck)
@@ -491,6 +487,21 @@ def _setup(x, cutoff, lo, hi, periodic, method):
         else:  # the grid spans the particles: cells floor(u_min) .. floor(u_max)
             cmin[k] = lowest
             ncf[k] = highest - lowest + 1.0
+    return True, box, ncf, cmin, ucell, ext
+
+
+@njit(**JIT)
+def _setup(x, cutoff, lo, hi, periodic, method):
+    """Grid, cell of every particle, cell lookup tables and the cell-sorted positions.
+
+    Returns ``(status, lookup)``; ``lookup`` are the arguments of the two passes after ``x``.
+    (The parallel passes are called from Python, not from here: a cached serial function that
+    calls parallel ones can crash when loaded from numba's cache, numba issue #8578.)
+    """
+    npart, dim = x.shape
+    finite, box, ncf, cmin, ucell, ext = _particle_cells(x, cutoff, lo, hi, periodic)
+    if not finite:
+        return _NONFINITE, _empty_lookup(dim, periodic)
 
     total = 1.0
     for k in range(dim):
