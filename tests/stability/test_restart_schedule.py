@@ -20,26 +20,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-_KILL_DRIVER = """
-import os, signal, sys
-from sphframe.output import writer as w
-from sphframe import simulation as s
-state = {{"frames": 0}}
-_write = w.FrameWriter.write_frame
-def write_frame(self, sim):
-    _write(self, sim)
-    state["frames"] += 1
-w.FrameWriter.write_frame = write_frame
-_evaluate = s.Simulation.evaluate
-def evaluate(self, *a, **k):
-    if state["frames"] >= {kill_after}:
-        os.kill(os.getpid(), signal.SIGKILL)
-    return _evaluate(self, *a, **k)
-s.Simulation.evaluate = evaluate
-from sphframe.cli import main
-sys.argv[0] = "sphframe"
-main()
-"""
+from test_restart import _KILL_DRIVER  # noqa: E402  (the same SIGKILL-after-frame-k driver)
 
 OUTPUTS = {"every": ["--set", "output={every: 0.003}", "--set", "run.end_time=0.03"],
            "every_steps": ["--set", "output={every_steps: 4}", "--set", "run.end_time=0.04"]}
