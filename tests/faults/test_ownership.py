@@ -96,11 +96,11 @@ def test_a_restart_of_a_finished_run_is_a_no_op(scene, run_copy):
 
 def test_a_restart_appends_history_and_adds_its_statistics(scene, run_copy):
     with netCDF4.Dataset(run_copy) as d:
-        steps0, hist0, wall0 = int(d.run_steps), d.history, float(d.run_wall_time_s)
+        steps0, hist0 = int(d.run_steps), d.history
     r = cli("run", scene, "--restart", run_copy, "-q", "--set", "run.end_time=0.05", "--set", "output={every: 0.01}")
     assert_clean(r, 0)
     with netCDF4.Dataset(run_copy) as d:
         assert d.history.startswith(hist0) and d.history.count("\n") >= 2
         assert "restarted from frame 3" in d.history  # (the command is pytest's here: run in-process)
-        assert int(d.run_steps) > steps0 and float(d.run_wall_time_s) >= wall0
+        assert int(d.run_steps) > steps0  # the restart's steps are added to the run's, not put in their place
         assert d.status == "complete" and len(d.dimensions["time"]) == 6

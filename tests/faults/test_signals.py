@@ -19,13 +19,12 @@ LINE = "interrupted; every finished frame is in the output file"
                                             (signal.SIGTERM, 143, 0.8)])
 def test_a_signal_during_start_up(scene, tmp_path, sig, code, delay):
     out = tmp_path / "run.nc"
-    p = subprocess.Popen([sys.executable, "-m", "sphframe.cli", "run", str(scene), "-o", str(out), "-q", *RUN_SETS],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # a run far longer than the delay: the signal always arrives before it could finish
+    p = subprocess.Popen([sys.executable, "-m", "sphframe.cli", "run", str(scene), "-o", str(out), "-q", *RUN_SETS,
+                          "--set", "run.end_time=1000.0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(delay)  # somewhere in start-up: imports, plugins, the build (any moment must do)
     p.send_signal(sig)
     _, err = p.communicate(timeout=120)
-    if p.returncode == 0:
-        pytest.skip("the run finished before the signal arrived")
     assert p.returncode == code, err
     assert LINE in err and "Traceback" not in err, err
 

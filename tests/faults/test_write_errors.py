@@ -3,11 +3,11 @@ one line, status 'failed', every finished frame readable, no segfault; the run r
 space is there again."""
 import os
 import resource
+import shutil
 import subprocess
 import sys
 
 import netCDF4
-import pytest
 
 from faultkit import assert_clean, sph
 from sphframe.output.reader import open_run
@@ -39,9 +39,16 @@ def _check_restart(scene, out, n_before, env=None):
 def test_enospc_on_a_small_tmpfs(scene, tmp_path):
     mnt = tmp_path / "small"
     mnt.mkdir()
-    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mnt)],
+    if os.geteuid() != 0 or not shutil.which("mount") or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mnt)],
                                            capture_output=True).returncode != 0:
-        pytest.skip("mounting a tmpfs is not permitted here (test_efbig_under_rlimit_fsize covers the case)")
+        # no tmpfs to fill here: the writer meets the same ENOSPC, injected at frame 3
+        out = tmp_path / "run.nc"
+        r = subprocess.run([sys.executable, "-c", _EIO_DRIVER.replace("errno.EIO", "errno.ENOSPC").replace(
+            "Input/output error", "No space left on device"), "run", str(scene), "-o", str(out), "-q", *MANY],
+            capture_output=True, text=True, timeout=300)
+        assert "No space left" in r.stderr
+        _check_restart(scene, out, _check_failed_cleanly(r, out))
+        return
     try:
         out = mnt / "run.nc"
         r = sph("run", scene, "-o", out, "-q", *MANY)
