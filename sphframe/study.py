@@ -132,16 +132,17 @@ UNITS = {"wall_time": "s", "build_time": "s", "loop_time": "s", "particle_steps_
          "pair_interactions_per_s": "s-1"}
 
 
-def metric_for(data: dict, name: str | None) -> Metric:
+def metric_for(data: dict, name: str | None, registry=None) -> Metric:
     """The metric named ``name``, or the one the scenario's initial conditions (then boundaries)
-    declare through their ``metric`` attribute (else ``none``)."""
+    declare through their ``metric`` attribute (else ``none``), looked up in ``registry`` (default:
+    the installed components)."""
     if name is not None:
         if name not in METRICS:
             raise ScenarioError(f"unknown metric '{name}'; metrics: {', '.join(METRICS)}", path="--metric")
         return METRICS[name]
     from .registry import default_registry
 
-    reg = default_registry()
+    reg = registry if registry is not None else default_registry()
     blocks = [("initial_condition", (g or {}).get("initial_condition")) for g in data.get("particles") or []]
     blocks += [("boundary", b) for b in data.get("boundaries") or []]
     for kind, spec in blocks:  # the first component that declares a metric (InitialCondition/Boundary.metric)

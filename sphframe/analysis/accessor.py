@@ -213,16 +213,16 @@ def _describe_time_series(out: xr.Dataset) -> None:
 
 
 def _cohesion_length(ds, h):
-    """The range H of the long-range cohesion (the support radius of its kernel): the
-    ``vdw_cohesion`` term's smoothing length times the kernel's support ratio; ``h`` when the run
-    has no such term."""
-    import yaml
+    """The range H of a long-range interaction (a cohesion on its own smoothing length): the largest
+    :meth:`~sphframe.components.term.Term.interaction_range` the run's terms declare, whatever their
+    names; ``h`` when none declares one (or the scenario cannot be read)."""
+    from ..components.term import Term
+    from .errors import _declaring, _registry, scenario_of
 
     try:
-        sc = yaml.safe_load(ds.attrs.get("scenario_yaml", "")) or {}
-        for t in sc.get("terms", []):
-            if t.get("name") == "vdw_cohesion":
-                return float(t["smoothing_length"]) * _support_ratio(ds)
-    except Exception:
-        pass
-    return h
+        sc = scenario_of(ds)
+        ranges = [t.interaction_range() for _, t in _declaring(sc, "term", _registry(ds), "interaction_range", Term)]
+    except Exception:  # noqa: BLE001 - a run whose scenario or components are not readable here
+        return h
+    ranges = [float(r) for r in ranges if r is not None]
+    return max(ranges) if ranges else h

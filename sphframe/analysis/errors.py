@@ -82,19 +82,6 @@ def fluid_mask(source, sc=None, state=None):
     return np.asarray(st["group"]) < len(sc.get("particles", []))
 
 
-def _ic(sc, name):
-    for g in sc.get("particles", []):
-        ic = g.get("initial_condition", {})
-        if ic.get("name") == name:
-            return ic
-    raise ValueError(f"the scenario has no '{name}' initial condition")
-
-
-def _term(sc, *names):
-    for t in sc.get("terms", []) or []:
-        if t.get("name") in names:
-            return t
-    return None
 
 
 # -- the scenario's components, for their contracts (heat capacity, body acceleration, diffusivity) --------
@@ -106,17 +93,75 @@ def _registry(source):
     return reg if reg is not None else default_registry()
 
 
-def _component(sc, kind, spec, reg, eos=None):
-    """The component of the block ``spec`` (looked up in ``reg``), in a bare build context."""
+def _context(sc, reg, eos=None):
+    """A bare build context of the scenario: dimension, bounds, the kernel (when installed), ``eos``."""
     from ..components.base import BuildContext
 
+    dom = sc.get("domain") or {}
+    kernel = None
+    kspec = sc.get("kernel")
+    if isinstance(kspec, dict):
+        try:
+            kcls = reg.get("kernel", kspec.get("name"))
+            kernel = kcls(kcls.Params.model_validate({k: v for k, v in kspec.items() if k != "name"}))
+        except Exception:  # noqa: BLE001 - a foreign kernel: the analyses that need it say so
+            kernel = None
+    return BuildContext(dim=int(dom.get("dim", 1)), bounds=dom.get("bounds"), eos=eos, kernel=kernel)
+
+
+def _component(sc, kind, spec, reg, eos=None):
+    """The component of the block ``spec`` (looked up in ``reg``), in a bare build context."""
     try:
         cls = reg.get(kind, spec.get("name"))
     except LookupError as exc:
         raise ValueError(f"the run's scenario uses a component that is not installed: {exc}") from None
     params = cls.Params.model_validate({k: v for k, v in spec.items() if k != "name"})
-    dom = sc.get("domain") or {}
-    return cls(params, BuildContext(dim=int(dom.get("dim", 1)), bounds=dom.get("bounds"), eos=eos))
+    return cls(params, _context(sc, reg, eos))
+
+
+def _declaring(sc, kind, reg, method, base):
+    """``(spec, instance)`` of the scenario's components of ``kind`` whose class overrides ``method``
+    of the contract ``base`` (the components that declare that contract), in scenario order."""
+    if kind == "initial_condition":
+        specs = [(g or {}).get("initial_condition") or {} for g in sc.get("particles", []) or []]
+    else:
+        specs = sc.get({"term": "terms", "boundary": "boundaries"}[kind], []) or []
+    out = []
+    for spec in specs:
+        cls = reg.components[kind].get(spec.get("name"))
+        if cls is None or getattr(cls, method) is getattr(base, method):
+            continue
+        out.append((spec, _component(sc, kind, spec, reg)))
+    return out
+
+
+def _exact_solution(source, sc, metric):
+    """The exact-solution parameters (:meth:`InitialCondition.exact_solution`) of the first initial
+    condition that names ``metric`` (:attr:`InitialCondition.metric`)."""
+    from ..components.initial_condition import InitialCondition
+
+    reg = _registry(source)
+    for _, ic in _declaring(sc, "initial_condition", reg, "exact_solution", InitialCondition):
+        if getattr(ic, "metric", None) == metric:
+            sol = ic.exact_solution()
+            if sol is not None:
+                return sol
+    raise ValueError(f"no initial condition of the scenario declares the exact solution of '{metric}' "
+                     f"(InitialCondition.metric = '{metric}' and exact_solution())")
+
+
+def kinematic_viscosity(source, density, sc=None) -> float:
+    """The sum of the kinematic viscosities the scenario's terms declare
+    (:meth:`Term.kinematic_viscosity` at ``density``); ValueError if none does."""
+    from ..components.term import Term
+
+    sc = scenario_of(source) if sc is None else sc
+    nus = [t.kinematic_viscosity(float(density)) for _, t in
+           _declaring(sc, "term", _registry(source), "kinematic_viscosity", Term)]
+    nus = [float(n) for n in nus if n is not None]
+    if not nus:
+        raise ValueError("no term of the scenario declares a kinematic viscosity (Term.kinematic_viscosity); give nu")
+    return float(sum(nus))
 
 
 def _eos(sc, reg):
@@ -171,26 +216,22 @@ def taylor_green_errors(source, nu=None, U=None, L=None, frame: int = -1) -> dic
       half a spacing off in both coordinates: :math:`\sqrt{1 - \sin^2(2\pi/n)/2} - 1`) and
       -0.2 % for n = 50, second order in the spacing, present already at t = 0.
 
-    ``nu`` defaults to ``morris_viscosity.nu`` (or ``navier_stokes_stress.shear_viscosity``
-    divided by the density) of the scenario, ``U`` and ``L`` to the ``taylor_green_vortex``
-    initial condition's ``U`` and ``length``.
+    ``nu`` defaults to the kinematic viscosity the scenario's terms declare
+    (:meth:`~sphframe.components.term.Term.kinematic_viscosity` at the vortex's density), ``U`` and
+    ``L`` to the exact solution of the initial condition that names the ``taylor_green`` metric
+    (:meth:`~sphframe.components.initial_condition.InitialCondition.exact_solution`: ``U``,
+    ``length``, ``density``).
 
     Reference: PySPH ``examples/taylor_green.py`` ``post_process`` (decay of max |v| and the L1
     error normalised by the mean exact speed); Ramachandran et al. (2021) ACM TOMS 47, 34.
     """
     sc = scenario_of(source)
-    ic = _ic(sc, "taylor_green_vortex")
-    U = float(ic.get("U", 1.0)) if U is None else float(U)
-    L = float(ic.get("length", 1.0)) if L is None else float(L)
-    if nu is None:
-        t = _term(sc, "morris_viscosity")
-        if t is not None:
-            nu = float(t["nu"])
-        else:
-            t = _term(sc, "navier_stokes_stress", "stress_tensor")
-            if t is None:
-                raise ValueError("no viscosity in the scenario (morris_viscosity or navier_stokes_stress); give nu")
-            nu = float(t["shear_viscosity"]) / float(ic.get("density", 1.0))
+    if U is None or L is None or nu is None:
+        ic = _exact_solution(source, sc, "taylor_green")
+        U = float(ic["U"]) if U is None else float(U)
+        L = float(ic["length"]) if L is None else float(L)
+        if nu is None:
+            nu = kinematic_viscosity(source, float(ic.get("density", 1.0)), sc)
     st = state_of(source, frame)
     t, x, v = st["time"], st["x"], st["v"]
     ve, _ = exact.taylor_green(np.mod(x, L), t, nu, U=U, L=L)
@@ -227,11 +268,13 @@ def sine_amplitude(x, T, k, phase_origin=0.0):
 
 
 def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
-    r"""Amplitude error of the sinusoidal temperature mode of a ``sine_temperature`` run.
+    r"""Amplitude error of the sinusoidal temperature mode of a run from an initial condition that
+    names the ``heat_sine`` metric (``sine_temperature``, or any condition declaring it), whose
+    :meth:`~sphframe.components.initial_condition.InitialCondition.exact_solution` gives ``axis``,
+    ``wavenumber`` k, ``amplitude`` A, ``origin`` and ``density``.
 
-    ``amplitude`` is :func:`sine_amplitude` of T along the initial condition's axis;
-    ``exact_amplitude`` :math:`= A\,e^{-\alpha k^2 t}` (:func:`exact.heat_sine_decay`) with
-    :math:`k = 2\pi\,\mathrm{modes}/L`; ``amplitude_error`` is their relative difference (signed;
+    ``amplitude`` is :func:`sine_amplitude` of T along that axis;
+    ``exact_amplitude`` :math:`= A\,e^{-\alpha k^2 t}` (:func:`exact.heat_sine_decay`); ``amplitude_error`` is their relative difference (signed;
     negative: decays too fast) and ``decay_rate_error`` the relative error of the measured decay
     rate :math:`-\ln(A(t)/A)/t` against :math:`\alpha k^2`.
 
@@ -243,26 +286,20 @@ def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
     (1999) J. Comput. Phys. 148, 227 (SPH heat conduction tests).
     """
     sc = scenario_of(source)
-    ic = _ic(sc, "sine_temperature")
-    from ..builtin.initial_conditions.sine_temperature import SineTemperatureParams, box_of
-
-    p = SineTemperatureParams.model_validate({k: v for k, v in ic.items() if k != "name"})
-    lo, hi = box_of(p, (sc.get("domain") or {}).get("bounds"), int(sc["domain"]["dim"]))
-    ax = p.axis
-    Lax = float(hi[ax] - lo[ax])
-    k = 2.0 * math.pi * p.modes / Lax
+    sol = _exact_solution(source, sc, "heat_sine")
+    ax, k, A0 = int(sol["axis"]), float(sol["wavenumber"]), float(sol["amplitude"])
     if alpha is None:
-        alpha = _thermal_diffusivity(sc, p.density, _registry(source))
+        alpha = _thermal_diffusivity(sc, float(sol.get("density", 1.0)), _registry(source))
         if alpha is None:
             raise ValueError("no heat conduction term in the scenario; give alpha")
     st = state_of(source, frame)
     if "T" not in st:
         raise ValueError("the run has no temperature field T")
     t = st["time"]
-    A = sine_amplitude(st["x"][:, ax], st["T"], k, phase_origin=float(lo[ax]))
-    Ae = p.amplitude * float(exact.heat_sine_decay(t, alpha, k))
+    A = sine_amplitude(st["x"][:, ax], st["T"], k, phase_origin=float(sol["origin"]))
+    Ae = A0 * float(exact.heat_sine_decay(t, alpha, k))
     rate_e = alpha * k * k
-    rate = -math.log(A / p.amplitude) / t if t > 0 and A > 0 else float("nan")
+    rate = -math.log(A / A0) / t if t > 0 and A > 0 else float("nan")
     return {
         "time": t,
         "amplitude": A,
@@ -275,21 +312,29 @@ def heat_sine_errors(source, alpha=None, frame: int = -1) -> dict:
 
 
 # -- channel flows ----------------------------------------------------------------------------------------
-def _viscosity(sc, density):
-    t = _term(sc, "morris_viscosity")
-    if t is not None:
-        return float(t["nu"])
-    t = _term(sc, "navier_stokes_stress", "stress_tensor")
-    if t is None:
-        raise ValueError("no viscosity in the scenario (morris_viscosity or navier_stokes_stress); give nu")
-    return float(t["shear_viscosity"]) / density
+def _channel_walls(source, sc):
+    """The no-slip plane walls (:meth:`Boundary.plane_walls`) of the first boundary that makes any."""
+    from ..components.boundary import Boundary
+
+    reg = _registry(source)
+    ctx = _context(sc, reg)
+    for _, b in _declaring(sc, "boundary", reg, "plane_walls", Boundary):
+        walls = b.plane_walls(ctx)
+        if walls:
+            if any(w.get("condition", "no_slip") != "no_slip" for w in walls):
+                raise ValueError("channel_flow_errors needs no-slip walls (the boundary's walls are "
+                                 f"{sorted({w.get('condition') for w in walls})})")
+            return walls
+    raise ValueError("the scenario has no boundary with plane walls (Boundary.plane_walls), e.g. no_slip_wall")
 
 
 def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
-    r"""Errors of a start-up channel flow between the two no-slip walls of a ``no_slip_wall`` boundary.
+    r"""Errors of a start-up channel flow between two no-slip plane walls: those of the first
+    boundary that declares its walls (:meth:`~sphframe.components.boundary.Boundary.plane_walls`,
+    e.g. ``no_slip_wall``, or any boundary declaring them).
 
-    The wall-normal axis is the boundary's (single) axis, the channel :math:`lo \le y \le lo + L`
-    its extent in ``domain.bounds``.  The exact flow superposes (the problem is linear)
+    The wall-normal axis is the walls' (single) axis, the channel :math:`lo \le y \le lo + L`
+    between the two walls' positions.  The exact flow superposes (the problem is linear)
 
     * Poiseuille start-up driven by the scene's body force ``F`` along the flow axis (the sum of the
       terms' declared :meth:`~sphframe.components.term.Term.body_acceleration`)
@@ -304,29 +349,26 @@ def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
     * ``cross_flow`` :math:`= \max_i |v_{i,y}| / v_{ref}` (should stay 0),
 
     with :math:`v_{ref} = FL^2/(8\nu)` (the steady Poiseuille peak) when there is a body force, else
-    the largest wall speed.  ``nu`` defaults to ``morris_viscosity.nu`` (or the
-    ``navier_stokes_stress`` shear viscosity over the density).
+    the largest wall speed.  ``nu`` defaults to the kinematic viscosity the terms declare
+    (:meth:`~sphframe.components.term.Term.kinematic_viscosity` at the median fluid density).
 
     Reference: Morris, Fox & Zhu (1997) J. Comput. Phys. 136, 214 (series solutions, sec. 4);
     jax-sph ``tests/test_pf2d.py`` (error as a fraction of the peak velocity).
     """
     sc = scenario_of(source)
-    walls = [b for b in sc.get("boundaries", []) if b.get("name") == "no_slip_wall"]
-    if not walls:
-        raise ValueError("the scenario has no no_slip_wall boundary")
-    axes = [("x", "y", "z").index(a) if isinstance(a, str) else int(a) for a in walls[0]["axes"]]
-    if len(axes) != 1:
-        raise ValueError("channel_flow_errors needs walls along exactly one axis")
+    walls = _channel_walls(source, sc)
+    axes = sorted({int(w["axis"]) for w in walls})
+    if len(axes) != 1 or len(walls) != 2 or {w["side"] for w in walls} != {"-", "+"}:
+        raise ValueError("channel_flow_errors needs two walls along exactly one axis")
     a = axes[0]
     dim = int(sc["domain"]["dim"])
-    lo, hi = sc["domain"]["bounds"][a]
-    L = float(hi - lo)
+    pos = {w["side"]: float(w["position"]) for w in walls}
+    lo = pos["-"]
+    L = float(pos["+"] - lo)
     g = _body_acceleration(sc, dim, _registry(source))
     if g[a] != 0.0:
         raise ValueError("the body force has a component normal to the walls; no channel-flow solution")
-    vel = {}
-    for side, v in (walls[0].get("velocity") or {}).items():
-        vel[side[1]] = np.asarray(v, float)
+    vel = {w["side"]: np.asarray(w["velocity"], float) for w in walls if np.any(np.asarray(w["velocity"], float))}
     axes_driven = {int(k) for a in [g, *vel.values()] for k in np.flatnonzero(a)}
     if not axes_driven:
         raise ValueError("nothing drives the channel flow (no body force along the walls, no moving wall)")
@@ -337,7 +379,7 @@ def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
     st = state_of(source, frame)
     fluid = fluid_mask(source, sc, st)
     rho = float(np.median(st["rho"][fluid])) if "rho" in st else 1.0
-    nu = _viscosity(sc, rho) if nu is None else float(nu)
+    nu = kinematic_viscosity(source, rho, sc) if nu is None else float(nu)
     t = st["time"]
     y = st["x"][fluid, a] - lo
     ve = np.zeros_like(y)
@@ -362,8 +404,9 @@ def channel_flow_errors(source, nu=None, frame: int = -1) -> dict:
 
 
 def heat_slabs_errors(source, alpha=None, axis=0, frame: int = -1) -> dict:
-    r"""Errors of two slabs brought into contact in a periodic box (two particle groups, each a
-    ``lattice`` with its own ``temperature``, filling the two halves of the box along ``axis``).
+    r"""Errors of two slabs brought into contact in a periodic box (two particle groups, each with a
+    uniform initial temperature its condition declares (:meth:`InitialCondition.uniform_state`, e.g.
+    a ``lattice`` with ``temperature``), filling the two halves of the box along ``axis``).
 
     The exact solution is the diffusing periodic square wave (:func:`exact.heat_square_wave_periodic`,
     mean :math:`(T_L + T_R)/2`, amplitude :math:`(T_L - T_R)/2` on the first half); ``max_error`` and
@@ -373,15 +416,18 @@ def heat_slabs_errors(source, alpha=None, axis=0, frame: int = -1) -> dict:
     Reference: Carslaw & Jaeger (1959) Conduction of Heat in Solids, secs. 2.4 and 3.3.
     """
     sc = scenario_of(source)
+    reg = _registry(source)
     groups = sc.get("particles", [])
-    ics = [g.get("initial_condition", {}) for g in groups]
-    if len(ics) != 2 or any(ic.get("name") != "lattice" or ic.get("temperature") is None for ic in ics):
-        raise ValueError("heat_slabs_errors needs two lattice groups, each with a temperature")
-    TL, TR = float(ics[0]["temperature"]), float(ics[1]["temperature"])
+    states = [_component(sc, "initial_condition", (g or {}).get("initial_condition") or {}, reg).uniform_state()
+              for g in groups]
+    if len(states) != 2 or any(s.get("temperature") is None for s in states):
+        raise ValueError("heat_slabs_errors needs two particle groups, each from an initial condition that declares "
+                         "a uniform temperature (InitialCondition.uniform_state, e.g. lattice with 'temperature')")
+    TL, TR = float(states[0]["temperature"]), float(states[1]["temperature"])
     lo, hi = sc["domain"]["bounds"][axis]
     L = float(hi - lo)
     if alpha is None:
-        alpha = _thermal_diffusivity(sc, float(ics[0].get("density", 1.0)), _registry(source))
+        alpha = _thermal_diffusivity(sc, float(states[0].get("density", 1.0)), reg)
         if alpha is None:
             raise ValueError("no heat conduction term in the scenario; give alpha")
     st = state_of(source, frame)

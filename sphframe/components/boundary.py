@@ -55,6 +55,13 @@ class Boundary(Component):
     def axes(self) -> tuple[int, ...]:
         return tuple(sorted({("x", "y", "z").index(a) if isinstance(a, str) else a for a in self.params.axes}))
 
+    def plane_walls(self, context) -> list[dict]:
+        """The plane solid walls this boundary makes, for analyses with an exact solution between
+        them (channel flows): one ``{"axis": a, "side": "-" | "+", "position": float, "velocity":
+        array, "condition": "no_slip" | "free_slip"}`` per wall; ``context`` gives ``dim`` and
+        ``bounds``.  Default ``[]`` (no plane walls)."""
+        return []
+
     def apply(self, sim) -> None:
         """Called after each drift of the positions."""
 

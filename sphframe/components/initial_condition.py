@@ -30,3 +30,17 @@ class InitialCondition(Component):
     def spacing(self) -> float | None:
         """The initial inter-particle spacing, where the condition defines one."""
         return None
+
+    def exact_solution(self) -> dict | None:
+        """The parameters of the exact solution a run from this condition follows, for the metric it
+        names (:attr:`metric`), or None (the default).  Each metric documents the keys it reads:
+        ``taylor_green``: ``U``, ``length``, ``density``; ``heat_sine``: ``axis``, ``wavenumber``,
+        ``amplitude``, ``origin``, ``density``.  The analysis takes them from any condition that
+        declares the metric, whatever its name."""
+        return None
+
+    def uniform_state(self) -> dict:
+        """The uniform values this condition gives all its particles (e.g. ``{"temperature": T,
+        "density": rho}``), for analyses that need a group's initial state (heat slabs); default
+        ``{}``."""
+        return {}

@@ -44,6 +44,18 @@ class Term(Operation):
         ``dvdt``, or None (the default) if it applies none."""
         return None
 
+    def kinematic_viscosity(self, density: float) -> float | None:
+        """The kinematic shear viscosity :math:`\\nu` (length^2/time) this term applies at ``density``,
+        or None (the default: the term is not a shear viscosity).  The analysis (channel-flow and
+        Taylor-Green errors) takes it from any term that declares it, whatever the term's name."""
+        return None
+
+    def interaction_range(self) -> float | None:
+        """The range of a long-range interaction this term applies beyond the scene kernel's support
+        (a cohesion on its own smoothing length H: its kernel's support radius), or None (the
+        default).  The drop analysis keeps the "central" averages this deep below the surface."""
+        return None
+
     def max_time_step(self, fields, context):
         """Default: for a term with a :meth:`body_acceleration`, the body-force criterion
         :math:`\\Delta t \\le 0.25\\sqrt{h/|g|}` (Monaghan 1992, ARA&A 30, 543, sec. 10); else None.

@@ -186,6 +186,14 @@ class NoSlipWall(Boundary):
             out[(a, m.group(2))] = vel
         return out
 
+    def plane_walls(self, context) -> list[dict]:
+        """The two walls on the faces of ``domain.bounds`` along each wall axis, with their side velocity."""
+        vel = self._side_velocity(context.dim)
+        cond = getattr(self.params, "condition", "no_slip")
+        return [{"axis": a, "side": s, "position": float(context.bounds[a][0 if s == "-" else 1]),
+                 "velocity": vel.get((a, s), np.zeros(context.dim)), "condition": cond}
+                for a in self.axes for s in ("-", "+")]
+
     def generate(self, context, groups):
         dim = context.dim
         if context.bounds is None:

@@ -94,6 +94,11 @@ class Lattice(InitialCondition):
                              f"(check spacing / n_per_side)")
         return lo, hi, n, sp
 
+    def uniform_state(self) -> dict:
+        """The given uniform ``temperature`` and ``density`` (those set)."""
+        p = self.params
+        return {k: float(v) for k, v in (("temperature", p.temperature), ("density", p.density)) if v is not None}
+
     def spacing(self):
         dim = len(self.params.lower or self.params.center)
         return float(np.mean(self._geometry(dim)[3]))

@@ -89,6 +89,15 @@ class SineTemperature(InitialCondition):
             raise ValueError(f"the lattice would have {total:.3g} particles; at most 1e8 are allowed")
         return lo, hi, n, (hi - lo) / n
 
+    def exact_solution(self) -> dict:
+        """``axis``, ``wavenumber`` :math:`k = 2\\pi\\,\\mathrm{modes}/L_a`, ``amplitude`` A, ``origin``
+        :math:`lo_a` and ``density`` :math:`\\rho_0` of the decaying mode."""
+        p = self.params
+        lo, hi = box_of(p, getattr(self.context, "bounds", None), self.context.dim)
+        a = p.axis
+        return {"axis": a, "wavenumber": 2.0 * np.pi * p.modes / float(hi[a] - lo[a]), "amplitude": float(p.amplitude),
+                "origin": float(lo[a]), "density": float(p.density)}
+
     def spacing(self):
         dim = getattr(self.context, "dim", None)
         if dim is None:

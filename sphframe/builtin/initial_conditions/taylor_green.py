@@ -43,6 +43,11 @@ class TaylorGreenVortex(InitialCondition):
     def spacing(self):
         return self.params.length / self.params.n_per_side
 
+    def exact_solution(self) -> dict:
+        """``U``, ``length`` L and ``density`` :math:`\\rho_0` of the decaying vortex."""
+        p = self.params
+        return {"U": float(p.U), "length": float(p.length), "density": float(p.density)}
+
     def generate(self, context) -> dict:
         if context.dim != 2:
             raise ValueError("the Taylor-Green vortex is two-dimensional (domain.dim: 2)")

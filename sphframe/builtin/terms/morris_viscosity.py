@@ -49,3 +49,6 @@ class MorrisLaminarViscosity(Term):
 
     def max_diffusivity(self, fields) -> float:
         return float(self.params.nu)
+
+    def kinematic_viscosity(self, density: float) -> float:
+        return float(self.params.nu)

@@ -120,6 +120,10 @@ class StressTensor(Term):
         f = 2.0 / self.context.dim if p.trace_factor == "2/d" else 2.0 / 3.0
         return Compiled(particle=_stress, constants=(float(p.shear_viscosity), float(p.bulk_viscosity), f))
 
+    def kinematic_viscosity(self, density: float) -> float:
+        """:math:`\\nu = \\eta/\\rho`."""
+        return float(self.params.shear_viscosity) / float(density)
+
     def max_diffusivity(self, fields):
         if self.params.shear_viscosity == 0 and self.params.bulk_viscosity == 0:
             return None
@@ -234,3 +238,7 @@ class NavierStokesStress(Term):
 
     def compiled(self) -> Compiled:  # the parts are compiled, not the whole
         return Compiled()
+
+    def kinematic_viscosity(self, density: float) -> float:
+        """:math:`\\nu = \\eta/\\rho`."""
+        return float(self.params.shear_viscosity) / float(density)

@@ -69,6 +69,11 @@ class VdWCohesion(Term):
                              "(the cohesive part of the pressure then comes from this term)")
         self._a = float(eos.params.a) if eos is not None else 2.0
 
+    def interaction_range(self) -> float:
+        """The support radius :math:`q_{max} H` of the cohesive kernel (the scene kernel's shape on H)."""
+        q = self.context.kernel.q_max if self.context is not None and self.context.kernel is not None else 1.0
+        return float(self.params.smoothing_length) * float(q)
+
     def compiled(self) -> Compiled:
         H = float(self.params.smoothing_length)
         w0 = float(self.context.kernel.w([0.0], self.context.dim, H)[0])
