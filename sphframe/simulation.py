@@ -468,6 +468,8 @@ class Simulation:
                 b_time, b_step = self.time, self.step
                 self._advance(dt, t0)
                 steps_here += 1
+                if writer is not None and getattr(writer, "probes", None) is not None:
+                    writer.after_step(self)  # the scenario's probes (sphframe.probes), when due
                 if self.step % guard_every == 0:
                     self.check_finite()
                     checked = self.step

@@ -115,6 +115,13 @@ class FrameWriter:
         self._history = history
         self.static = [f for f in self.fields if f in ("m", "tag")]
         self.dynamic = [f for f in self.fields if f not in self.static]
+        #: the scenario's probes (sphframe.probes), sampled into the frame records; None without any
+        self.probes = None
+        self._forced_at = None
+        if getattr(sim.scenario, "probes", None) is not None:
+            from ..probes.recorder import ProbeRecorder
+
+            self.probes = ProbeRecorder(sim)  # a mistake in them is reported before any file is touched
         d = os.path.dirname(os.path.abspath(self.path))
         if not os.path.isdir(d):
             raise ScenarioError(f"the output folder '{d}' does not exist", path="output.path")
@@ -131,6 +138,12 @@ class FrameWriter:
             self.frames = (frame + 1) if frame is not None else len(ds.dimensions["time"])
             self.last_step = int(ds["step"][self.frames - 1]) if self.frames else None
             self.marker = "frame_complete" in ds.variables
+            if self.probes is not None:
+                if "probe_sample" not in ds.dimensions:
+                    ds.close()
+                    raise ScenarioError(f"the scenario declares probes, but '{self.path}' has no probe series to "
+                                        f"continue; restart into a new file (without --append)", path="probes")
+                self.probes.attach(ds)
             self._guard(self._invalidate_after, self.frames)
             upd = {"status": "running (restarted)", **self._writer_attrs()}
             if history:
@@ -220,6 +233,8 @@ class FrameWriter:
         if dp:  # the initial spacing, read back by from_netcdf (a reused drop keeps its artificial-stress dp)
             ds.particle_spacing = float(dp)
         ds.evolved = ",".join(f"{s}:{r}" for s, r in sim.evolved)
+        if self.probes is not None:
+            self.probes.define(ds, units)
         fc = ds.createVariable("frame_complete", "i1", ("time",))
         fc.units, fc.long_name = "1", "1 once every variable of the frame is written (readers skip other records)"
         from .restart import physics_record
@@ -272,16 +287,34 @@ class FrameWriter:
         ds["step"][k] = sim.step
         ds["dt"][k] = sim.dt if sim.dt is not None else np.nan
         ds["time"][k] = sim.time
+        if self.probes is not None:
+            self.probes.write(ds, k, sim.step)
         ds.sync()
         if self.marker:  # the frame counts once every variable is on disk
             ds["frame_complete"][k] = 1
             ds.sync()
 
     def write_frame(self, sim) -> None:
+        if self._forced_at is not None and self._forced_at == sim.step == self.last_step:
+            return  # a frame the probe buffer forced at this very step is this step's frame
         k = self.frames
+        if self.probes is not None and k == 0 and not self.restarted and self.probes.last_step != sim.step:
+            self.probes.sample(sim)  # the initial state
         self._guard(self._write, sim, k)
         self.frames += 1
         self.last_step = sim.step
+
+    def after_step(self, sim) -> None:
+        """After every time step: sample the probes when due; when their buffer is full before the
+        next frame, write a frame now (after the finiteness guard) so that no sample is lost."""
+        pr = self.probes
+        if pr is None or not pr.due(sim):
+            return
+        pr.sample(sim)
+        if pr.full():
+            sim.check_finite()
+            self.write_frame(sim)
+            self._forced_at = sim.step
 
     def _stats(self, sim) -> dict:
         new = sim.stats.as_attrs(sim.n)

@@ -25,6 +25,8 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, create_mode
                       model_validator)
 from pydantic_core import PydanticCustomError
 
+from ..probes.schema import Probes
+
 SCHEMA_VERSION = 1
 
 
@@ -126,6 +128,8 @@ class Scenario(_Strict):
     integrator: ComponentSpec
     run: Run
     output: Output = Field(default_factory=Output)
+    probes: Probes | None = Field(None, description="probes and gauges sampled into the output as time series "
+                                                    "(sphframe.probes)")
 
     @field_validator("kernel", "equation_of_state", "integrator", mode="before")
     @classmethod

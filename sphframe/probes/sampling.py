@@ -1,0 +1,178 @@
+"""What a probe measures, on plain arrays (reusable outside the recorder, e.g. for a drag force).
+
+Every function takes the particle arrays of one state and a kernel
+(:class:`~sphframe.components.kernel.Kernel`: ``w(r, dim)``, ``dwdr(r, dim)``, ``support``), and an
+optional ``min_image(dx)`` (a periodic scene's minimum-image convention, e.g.
+``Simulation.minimum_image``).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _diff(a, b, min_image):
+    d = np.asarray(a, float) - np.asarray(b, float)
+    return min_image(d) if min_image is not None else d
+
+
+def interpolate(points, x, m, rho, values, kernel, shepard=True, min_image=None):
+    r"""Kernel interpolation of particle values at ``points`` (shape ``(P, dim)``):
+
+    .. math::
+        q(\mathbf r) = \frac{\sum_j q_j V_j W(\mathbf r - \mathbf r_j, h)}{\sum_j V_j W(\mathbf r - \mathbf r_j, h)},
+        \qquad V_j = m_j/\rho_j
+
+    with the Shepard denominator (``shepard=True``: exact for constant and, on a symmetric
+    neighbourhood, linear fields; the only meaningful form near a free surface, where the sum
+    :math:`\sum_j V_j W` falls below 1), else without it (the denominator taken as 1).  ``values``
+    is ``(N,)`` or ``(N, k)``; the result ``(P,)`` or ``(P, k)``, NaN at a point with no particle in
+    its kernel support.
+
+    Reference: Monaghan (2005) Rep. Prog. Phys. 68, 1703, sec. 2 (kernel interpolation); Shepard
+    (1968) Proc. ACM National Conference, 517 (normalisation); Crespo et al. (2015) Comput. Phys.
+    Commun. 187, 204 (DualSPHysics MeasureTool).
+    """
+    points = np.atleast_2d(np.asarray(points, float))
+    x = np.asarray(x, float)
+    vol = np.asarray(m, float) / np.asarray(rho, float)
+    values = np.asarray(values, float)
+    dim = x.shape[1]
+    out = np.full((len(points),) + values.shape[1:], np.nan)
+    for k, pt in enumerate(points):
+        d = _diff(pt, x, min_image)
+        r = np.sqrt(np.einsum("ij,ij->i", d, d))
+        near = r < kernel.support
+        if not near.any():
+            continue
+        w = vol[near] * kernel.w(r[near], dim)
+        s = w.sum()
+        if s <= 0:
+            continue
+        num = np.tensordot(w, values[near], axes=(0, 0))
+        out[k] = num / s if shepard else num
+    return out
+
+
+def kernel_sum(points, x, m, rho, kernel, min_image=None):
+    r""":math:`c(\mathbf r) = \sum_j V_j W(\mathbf r - \mathbf r_j, h)`, the fluid's volume fraction seen by
+    the kernel (1 inside the fluid, 1/2 on a plane free surface of a continuum, 0 outside)."""
+    points = np.atleast_2d(np.asarray(points, float))
+    x = np.asarray(x, float)
+    vol = np.asarray(m, float) / np.asarray(rho, float)
+    dim = x.shape[1]
+    out = np.zeros(len(points))
+    for k, pt in enumerate(points):
+        d = _diff(pt, x, min_image)
+        r = np.sqrt(np.einsum("ij,ij->i", d, d))
+        near = r < kernel.support
+        out[k] = float(np.sum(vol[near] * kernel.w(r[near], dim)))
+    return out
+
+
+def surface_height(base, top, axis, x, m, rho, kernel, threshold=0.5, resolution=None, min_image=None):
+    r"""The free-surface height along the vertical line from ``base`` up to the coordinate ``top``
+    along ``axis``: the highest point where the kernel volume sum :math:`c` (:func:`kernel_sum`)
+    crosses ``threshold`` from above,
+
+    .. math:: z_s = \max\{z : c(z) \ge c^*\},\qquad c^* = \tfrac12
+
+    refined by linear interpolation between the two line points around the crossing
+    (``resolution`` apart, default h/4).  For a continuum filling :math:`z < H` the kernel sum is
+    exactly 1/2 at :math:`z = H` (W is even), so :math:`z_s = H`.  Returns the coordinate (not the
+    depth); ``base[axis]`` when no point of the line is wet.
+
+    Reference: Crespo et al. (2015) Comput. Phys. Commun. 187, 204 (DualSPHysics MeasureTool: the
+    surface along a line where the kernel-interpolated mass falls below half its bulk value).
+    """
+    base = np.asarray(base, float)
+    dz = resolution or kernel.h / 4.0
+    n = max(2, int(np.ceil((top - base[axis]) / dz)) + 1)
+    z = base[axis] + np.arange(n) * dz
+    pts = np.repeat(base[None, :], n, axis=0)
+    pts[:, axis] = z
+    x = np.asarray(x, float)
+    # only the particles within the support of the line
+    d = _diff(base, x, min_image)
+    d[:, axis] = 0.0
+    near = np.sqrt(np.einsum("ij,ij->i", d, d)) < kernel.support
+    c = kernel_sum(pts, x[near], np.asarray(m)[near], np.asarray(rho)[near], kernel, min_image)
+    wet = np.flatnonzero(c >= threshold)
+    if not len(wet):
+        return float(base[axis])
+    k = wet[-1]
+    if k == n - 1:
+        return float(z[k])
+    c0, c1 = c[k], c[k + 1]
+    return float(z[k] + (c0 - threshold) / (c0 - c1) * dz)
+
+
+def pair_force(x, v, m, rho, p, body, fluid, kernel, nu=None, eta=0.1, centre=None, min_image=None):
+    r"""Force and moment of the fluid on a body (a wall or obstacle made of particles): minus the
+    sum of the body particles' pair forces on the fluid particles,
+
+    .. math::
+        \mathbf F = -\sum_{i\in\mathrm{fluid}}\sum_{j\in\mathrm{body}} \mathbf f_{ij},\qquad
+        \mathbf f_{ij} = -m_i m_j\Big(\frac{p_i}{\rho_i^2} + \frac{p_j}{\rho_j^2}\Big)\nabla_i W_{ij}
+        + m_i m_j\frac{(\mu_i + \mu_j)\,\mathbf r_{ij}\cdot\nabla_i W_{ij}}{\rho_i\rho_j(r_{ij}^2 + \eta^2h^2)}\,\mathbf v_{ij}
+
+    (the symmetric pressure gradient, and with ``nu`` the Morris, Fox & Zhu viscous force,
+    :math:`\mu = \rho\nu`), and the moment :math:`\mathbf M = \sum_j (\mathbf r_j - \mathbf c)\times\mathbf F_j`
+    about ``centre`` (a scalar in 2D), :math:`\mathbf F_j` the force on body particle j.  Each pair
+    force is antisymmetric, so :math:`\mathbf F` is also the rate of momentum the body's particles
+    take from the fluid (Newton's third law): the momentum balance.  Terms other than these two
+    (artificial viscosity, surface tension) are not included.
+
+    ``body`` and ``fluid`` are boolean masks or index arrays.  Returns ``(F, M)``.
+
+    Reference: Monaghan (2005) Rep. Prog. Phys. 68, 1703, eq. 3.6 (pressure force); Morris, Fox &
+    Zhu (1997) J. Comput. Phys. 136, 214, eq. 8 (viscous force); Adami, Hu & Adams (2012) J.
+    Comput. Phys. 231, 7057 (wall particles' pressure).
+    """
+    x = np.asarray(x, float)
+    dim = x.shape[1]
+    bi = np.flatnonzero(body) if np.asarray(body).dtype == bool else np.asarray(body, int)
+    fi = np.flatnonzero(fluid) if np.asarray(fluid).dtype == bool else np.asarray(fluid, int)
+    F = np.zeros(dim)
+    Fj = np.zeros((len(bi), dim))
+    if len(bi) and len(fi):
+        sup = kernel.support
+        lo, hi = x[bi].min(axis=0) - sup, x[bi].max(axis=0) + sup
+        if min_image is None:  # only the fluid near the body
+            fi = fi[np.all((x[fi] >= lo) & (x[fi] <= hi), axis=1)]
+        h2 = (eta * kernel.h) ** 2
+        pr = np.asarray(p, float) / np.asarray(rho, float) ** 2
+        for a, j in enumerate(bi):
+            d = _diff(x[fi], x[j], min_image)  # r_ij = x_i - x_j
+            r = np.sqrt(np.einsum("ij,ij->i", d, d))
+            near = (r < sup) & (r > 0)
+            if not near.any():
+                continue
+            i = fi[near]
+            dd, rr = d[near], r[near]
+            gradW = (kernel.dwdr(rr, dim) / rr)[:, None] * dd  # grad_i W_ij
+            mm = np.asarray(m)[i] * m[j]
+            f = -(mm * (pr[i] + pr[j]))[:, None] * gradW
+            if nu:
+                mu_i, mu_j = rho[i] * nu, rho[j] * nu
+                coef = mm * (mu_i + mu_j) / (rho[i] * rho[j]) * np.einsum("ij,ij->i", dd, gradW) / (rr * rr + h2)
+                f = f + coef[:, None] * (np.asarray(v)[i] - v[j])
+            Fj[a] = -f.sum(axis=0)
+        F = Fj.sum(axis=0)
+    c = np.zeros(dim) if centre is None else np.asarray(centre, float)
+    arm = x[bi] - c if len(bi) else np.zeros((0, dim))
+    if dim == 2:
+        M = np.array([float(np.sum(arm[:, 0] * Fj[:, 1] - arm[:, 1] * Fj[:, 0]))])
+    elif dim == 3:
+        M = np.cross(arm, Fj).sum(axis=0)
+    else:
+        M = np.zeros(1)
+    return F, M
+
+
+def front(x, axis, half_spacing=0.0):
+    r"""The surge front :math:`x_f = \max_i x_{i,a} + \Delta/2` (the farthest particle of a group along
+    axis a, plus half the spacing so that a column of width L starting at 0 has its front at L).
+
+    Reference: Martin & Moyce (1952) Phil. Trans. R. Soc. A 244, 312 (the surge front of a dam break)."""
+    x = np.asarray(x, float)
+    return float(x[:, axis].max() + half_spacing) if len(x) else float("nan")

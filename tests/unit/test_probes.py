@@ -1,0 +1,213 @@
+"""Probes and gauges (sphframe.probes): the sampling functions against exact fields and a naive
+double loop, the gauges on a hydrostatic tank against rho g H^2 / 2 and the fluid's weight, and the
+series in the output dataset (schedule, restart continuation, forced frames)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from sphframe.errors import ScenarioError
+from sphframe.output.reader import open_run
+from sphframe.probes import sampling
+from sphframe.probes.recorder import ProbeRecorder, probe_series
+from sphframe.registry import default_registry
+from sphframe.runner import run_scenario
+from sphframe.scenario.build import build_from_file
+
+H = 1.0  # water depth of the tank (g = 1, rho0 = 1)
+TANK = {
+    "sphframe": 1, "name": "tank",
+    "domain": {"dim": 2, "bounds": [[0.0, 1.0], [0.0, 1.5]]},
+    "boundaries": [{"name": "no_slip_wall", "axes": ["x", "y"]}],
+    "particles": [{"group": "fluid", "initial_condition": {
+        "name": "hydrostatic_lattice", "lower": [0.0, 0.0], "upper": [1.0, H], "spacing": 0.1, "density": 1.0,
+        "gravity": 1.0}}],
+    "kernel": {"name": "quintic_spline", "h": 0.1},
+    "equation_of_state": {"name": "tait", "rho0": 1.0, "c0": 10.0, "gamma": 7.0},
+    "terms": [{"name": "continuity_density"}, {"name": "pressure_gradient"}, {"name": "morris_viscosity", "nu": 0.01},
+              {"name": "body_force", "acceleration": [0.0, -1.0]}],
+    "integrator": {"name": "leapfrog", "dt": {"cfl": 0.25}},
+    "run": {"end_time": 3.0},
+    "output": {"every_steps": 5},
+    "probes": {"every_steps": 2, "gauges": [
+        {"name": "P1", "kind": "point", "position": [0.5, 0.25]},
+        {"name": "H1", "kind": "height", "position": [0.5, 0.0]},
+        {"name": "front", "kind": "front", "group": "fluid", "axis": 0},
+        # the left wall with its corner rows (the corner's particles push on the fluid too)
+        {"name": "left", "kind": "force", "group": "wall", "lower": [-1.0, -1.0], "upper": [0.0, 1.5],
+         "viscous": False},
+        {"name": "walls", "kind": "force", "group": "wall", "centre": [0.5, 0.5]}]},
+}
+
+
+class _Kernel:
+    """The quintic spline of the registry at h."""
+
+    def __new__(cls, h):
+        k = default_registry().get("kernel", "quintic_spline")
+        return k(k.Params(h=h))
+
+
+def _lattice(lo, hi, dp):
+    ax = [np.arange(a + dp / 2, b, dp) for a, b in zip(lo, hi)]
+    g = np.meshgrid(*ax, indexing="ij")
+    return np.stack([a.ravel() for a in g], axis=1)
+
+
+# -- the sampling functions ----------------------------------------------------------------------------
+def test_shepard_interpolation_reproduces_a_linear_field():
+    dp = 0.1
+    x = _lattice((0, 0), (2, 2), dp)
+    m, rho = np.full(len(x), dp * dp), np.ones(len(x))
+    f = 3.0 + 2.0 * x[:, 0] - 5.0 * x[:, 1]
+    k = _Kernel(dp)
+    # at points of the lattice's symmetry (nodes, cell centres, edge midpoints) inside: exact
+    pts = np.array([[1.0, 1.0], [0.85, 1.15], [1.0, 0.95]])
+    got = sampling.interpolate(pts, x, m, rho, f, k)
+    np.testing.assert_allclose(got, 3.0 + 2.0 * pts[:, 0] - 5.0 * pts[:, 1], rtol=0, atol=1e-12)
+    # near the free surface (the lattice ends at y = 2) Shepard keeps a constant exact, the plain sum does not
+    top = np.array([[1.0, 1.97]])
+    assert sampling.interpolate(top, x, m, rho, np.full(len(x), 4.0), k)[0] == pytest.approx(4.0, rel=1e-13)
+    assert sampling.interpolate(top, x, m, rho, np.full(len(x), 4.0), k, shepard=False)[0] < 3.0
+    # vectors too, and no neighbour gives NaN
+    v = np.stack([f, -2 * f], axis=1)
+    fe = 3.0 + 2.0 * pts[:, 0] - 5.0 * pts[:, 1]
+    np.testing.assert_allclose(sampling.interpolate(pts, x, m, rho, v, k), np.stack([fe, -2 * fe], axis=1), atol=1e-12)
+    assert np.isnan(sampling.interpolate([[9.0, 9.0]], x, m, rho, f, k)[0])
+
+
+def test_surface_height_of_a_column():
+    dp = 0.05
+    for depth in (0.6, 1.0):
+        x = _lattice((0, 0), (1, depth), dp)
+        k = _Kernel(dp)
+        z = sampling.surface_height([0.5, 0.0], 2.0, 1, x, np.full(len(x), dp * dp), np.ones(len(x)), k)
+        assert abs(z - depth) < 0.01 * dp
+    assert sampling.surface_height([5.0, 0.0], 2.0, 1, x, np.full(len(x), dp * dp), np.ones(len(x)), k) == 0.0
+
+
+def _naive_force(x, v, m, rho, p, body, fluid, kernel, nu, eta, c):
+    """A double loop over the pairs: the force of the fluid on each body particle, then F and M."""
+    F, M = np.zeros(2), 0.0
+    for j in body:
+        fj = np.zeros(2)
+        for i in fluid:
+            d = x[i] - x[j]
+            r = np.hypot(*d)
+            if r == 0 or r >= kernel.support:
+                continue
+            g = kernel.dwdr(np.array([r]), 2)[0] / r * d
+            f = -m[i] * m[j] * (p[i] / rho[i] ** 2 + p[j] / rho[j] ** 2) * g
+            f += m[i] * m[j] * nu * (rho[i] + rho[j]) / (rho[i] * rho[j]) * (d @ g) / (r * r + (eta * kernel.h) ** 2) \
+                * (v[i] - v[j])
+            fj -= f
+        F += fj
+        M += (x[j, 0] - c[0]) * fj[1] - (x[j, 1] - c[1]) * fj[0]
+    return F, M
+
+
+def test_pair_force_against_a_naive_double_loop_and_newtons_third_law():
+    rng = np.random.default_rng(3)
+    dp = 0.1
+    x = _lattice((0, 0), (1, 1), dp) + rng.uniform(-0.02, 0.02, (100, 2))
+    n = len(x)
+    v, m = rng.normal(size=(n, 2)), rng.uniform(0.9, 1.1, n) * dp * dp
+    rho, p = rng.uniform(0.95, 1.05, n), rng.uniform(0, 1, n)
+    body = np.flatnonzero(x[:, 0] < 0.3)
+    fluid = np.flatnonzero(x[:, 0] >= 0.3)
+    k = _Kernel(dp)
+    F, M = sampling.pair_force(x, v, m, rho, p, body, fluid, k, nu=0.05, eta=0.1, centre=[0.2, 0.4])
+    Fn, Mn = _naive_force(x, v, m, rho, p, body, fluid, k, 0.05, 0.1, [0.2, 0.4])
+    np.testing.assert_allclose(F, Fn, rtol=1e-12)
+    assert M[0] == pytest.approx(Mn, rel=1e-12)
+    # the pair forces are antisymmetric: the body's force on the fluid is minus the fluid's on the body
+    Fb, _ = sampling.pair_force(x, v, m, rho, p, fluid, body, k, nu=0.05, eta=0.1)
+    np.testing.assert_allclose(Fb, -F, rtol=1e-12, atol=1e-15)
+
+
+# -- the gauges on a hydrostatic tank ------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def tank(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tank")
+    path = d / "tank.yaml"
+    path.write_text(yaml.safe_dump(TANK, sort_keys=False))
+    return d, path
+
+
+def test_gauges_on_a_hydrostatic_tank(tank):
+    _, path = tank
+    sim = build_from_file(str(path))
+    sim.initialise()  # the walls' pressures are extrapolated in the first evaluation
+    rec = ProbeRecorder(sim)
+    out = rec.measure(sim)
+    # pressure p = rho0 g (H - y) at a point of lattice symmetry: exact with Shepard
+    assert out["probe_P1_p"] == pytest.approx(H - 0.25, rel=1e-12)
+    np.testing.assert_array_equal(out["probe_P1_v"], [0.0, 0.0])
+    assert abs(out["probe_H1_height"] - H) < 1e-3 * H
+    assert out["probe_front_front"] == pytest.approx(1.0, rel=1e-12)  # the column's right face
+    # the hydrostatic force on the left wall per unit width: rho0 g H^2 / 2, pushing it outwards
+    assert out["probe_left_force"][0] == pytest.approx(-0.5 * H * H, rel=5e-3)
+    # momentum balance: at rest the walls carry the fluid's whole weight, and nothing sideways
+    weight = float(sim.fields["m"][rec._fluid].sum())
+    assert out["probe_walls_force"][1] == pytest.approx(-weight, rel=1e-2)
+    assert abs(out["probe_walls_force"][0]) < 1e-12 and abs(out["probe_walls_moment"]) < 1e-12
+
+
+def test_a_probe_naming_an_unknown_group_is_refused_before_any_file(tank, tmp_path):
+    bad = yaml.safe_load(yaml.safe_dump(TANK))
+    bad["probes"]["gauges"][3]["group"] = "walls"
+    p = tmp_path / "bad.yaml"
+    p.write_text(yaml.safe_dump(bad))
+    with pytest.raises(ScenarioError) as e:
+        run_scenario(str(p), output=str(tmp_path / "bad.nc"), max_steps=1)
+    assert e.value.path == "probes.gauges[3].group" and "fluid, wall" in str(e.value)
+    assert not (tmp_path / "bad.nc").exists()
+
+
+# -- the series in the dataset --------------------------------------------------------------------------
+def _series(path):
+    ds = open_run(str(path))
+    try:
+        return probe_series(ds).load(), ds["step"].values.copy()
+    finally:
+        ds.close()
+
+
+def test_series_schedule_and_restart_continuation(tank, tmp_path):
+    _, path = tank
+    whole, split = tmp_path / "whole.nc", tmp_path / "split.nc"
+    run_scenario(str(path), output=str(whole), max_steps=12)
+    ts, frames = _series(whole)
+    np.testing.assert_array_equal(frames, [0, 5, 10, 12])
+    np.testing.assert_array_equal(ts["probe_step"].values, np.arange(0, 13, 2))
+    assert ts["left_force"].dims == ("probe_time", "spatial") and ts["P1_p"].attrs["units"] == "1"
+    assert np.all(np.isfinite(ts["H1_height"].values))
+    # 7 steps, then a restart appending to the same file: the series continues as if never stopped
+    run_scenario(str(path), output=str(split), max_steps=7)
+    run_scenario(str(path), restart=str(split), max_steps=5)
+    ts2, frames2 = _series(split)
+    np.testing.assert_array_equal(ts2["probe_step"].values, ts["probe_step"].values)
+    for name in ts.data_vars:
+        np.testing.assert_array_equal(ts2[name].values, ts[name].values, err_msg=name)
+
+
+def test_a_full_buffer_forces_a_frame_and_loses_no_sample(tank, tmp_path):
+    _, path = tank
+    sc = yaml.safe_load(path.read_text())
+    sc["output"] = {"every": 100.0}  # frames far apart in time
+    sc["probes"] = {"every_steps": 1, "buffer": 3, "gauges": [{"name": "H1", "kind": "height", "position": [0.5, 0]}]}
+    p = tmp_path / "forced.yaml"
+    p.write_text(yaml.safe_dump(sc))
+    run_scenario(str(p), output=str(tmp_path / "forced.nc"), max_steps=7)
+    ts, frames = _series(tmp_path / "forced.nc")
+    np.testing.assert_array_equal(frames, [0, 3, 6, 7])  # records of (0), (1, 2, 3) forced, (4, 5, 6) forced, (7)
+    np.testing.assert_array_equal(ts["probe_step"].values, np.arange(8))
+
+
+def test_the_schema_covers_the_probes():
+    from sphframe.scenario.schema import scenario_model
+
+    s = scenario_model(default_registry()).model_json_schema()
+    names = set(s.get("$defs", {}))
+    assert {"Probes", "PointProbe", "HeightGauge", "ForceGauge", "FrontGauge"} <= names
