@@ -54,6 +54,34 @@ class SPHAccessor:
         g = self._ds.get("group")
         return str(g.attrs.get("group_names", "")).split(",") if g is not None else []
 
+    def probes(self) -> xr.Dataset:
+        """The run's probe and gauge series (:func:`sphframe.probes.recorder.probe_series`): one
+        variable per gauge quantity along ``probe_time``; empty without probes."""
+        from ..probes.recorder import probe_series
+
+        return probe_series(self._ds)
+
+    def is_drop(self) -> bool:
+        """Whether the run is a free body of fluid, for which the drop geometry (radius, central
+        density, clustering ...) means something: no boundary particles (walls), no periodic
+        boundary (:attr:`Boundary.periodic`) and no body acceleration (:meth:`Term.body_acceleration`)."""
+        from .diagnostics import body_acceleration_of
+        from .errors import _registry, scenario_of
+        from .plot import wall_groups
+
+        try:
+            sc = scenario_of(self._ds)
+        except ValueError:
+            return True  # not written by sphframe run: the drop metrics as before
+        if wall_groups(self._ds) or body_acceleration_of(self._ds) is not None:
+            return False
+        reg = _registry(self._ds)
+        for b in sc.get("boundaries", []) or []:
+            cls = reg.components["boundary"].get((b or {}).get("name"))
+            if cls is not None and cls.periodic:
+                return False
+        return True
+
     # -- time series ---------------------------------------------------------------------------
     def time_series(self, exclude: float | None = None) -> xr.Dataset:
         """Diagnostics of every frame: every registered diagnostic that gives a time series
@@ -186,6 +214,8 @@ _TIME_SERIES_DESCRIPTIONS = {
     "kinetic_energy": "total kinetic energy sum m v^2/2",
     "internal_energy": "total internal energy sum m U",
     "total_energy": "kinetic + internal energy",
+    "potential_energy": "potential energy of the fluid in the body acceleration, -sum m g.x",
+    "mechanical_energy": "kinetic + potential energy of the fluid",
     "angular_momentum": "angular momentum about the centre of mass",
     "radius_equivalent": "radius of the disk/ball of volume sum m/rho",
     "radius_profile": "radius where the radial density profile falls to half its central value",

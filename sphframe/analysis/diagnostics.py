@@ -116,7 +116,85 @@ class TotalEnergy(Diagnostic):
         return KineticEnergy().compute(ds) + InternalEnergy().compute(ds)
 
 
-BUILTIN_DIAGNOSTICS = [KineticEnergy, InternalEnergy, TotalEnergy, LinearMomentum, MaxSpeed]
+def body_acceleration_of(ds):
+    """The uniform body acceleration g of a run (the sum of what its scenario's terms declare through
+    :meth:`~sphframe.components.term.Term.body_acceleration`, whatever their names), or None when
+    no term declares one or the scenario cannot be read."""
+    from .errors import _body_acceleration, _registry, scenario_of
+
+    try:
+        sc = scenario_of(ds)
+        g = _body_acceleration(sc, int(ds.sizes["spatial"]), _registry(ds))
+    except Exception:  # noqa: BLE001 - a dataset without a readable scenario, or a foreign component
+        return None
+    return g if np.any(g != 0) else None
+
+
+def _fluid(ds):
+    """True for the particles of the scenario's own groups (not the boundaries')."""
+    from .errors import scenario_of
+
+    n = ds.sizes["particle"]
+    if "group" not in ds:
+        return np.ones(n, bool)
+    try:
+        ng = len(scenario_of(ds).get("particles", []))
+    except Exception:  # noqa: BLE001
+        return np.ones(n, bool)
+    return np.asarray(ds["group"].values) < ng
+
+
+class PotentialEnergy(Diagnostic):
+    r"""Potential energy of the fluid in the uniform body acceleration g its terms declare
+    (:meth:`Term.body_acceleration`, e.g. gravity), :math:`E_p = -\sum_i m_i\,g\cdot x_i` over the
+    fluid particles (the boundaries' fixed particles are left out); zero at the origin.  Available
+    when a term declares a body acceleration.
+
+    Reference: Monaghan (1994) J. Comput. Phys. 110, 399, sec. 4 (energy of free-surface flows).
+    """
+
+    name: ClassVar[str] = "potential_energy"
+    reference: ClassVar[str] = "Monaghan (1994) JCP 110, 399"
+    needs: ClassVar[tuple] = ("m", "x")
+
+    def available(self, ds):
+        return super().available(ds) and body_acceleration_of(ds) is not None
+
+    def compute(self, ds):
+        g = body_acceleration_of(ds)
+        fl = _fluid(ds)
+        import xarray as xr
+
+        w = xr.DataArray(np.where(fl, 1.0, 0.0), dims=("particle",))
+        gx = (ds["x"] * xr.DataArray(np.asarray(g, float), dims=("spatial",))).sum("spatial")
+        return -(w * ds["m"] * gx).sum("particle")
+
+
+class MechanicalEnergy(Diagnostic):
+    r"""Kinetic plus potential energy of the fluid, :math:`E_k + E_p = \sum_i m_i(\tfrac12|v_i|^2 - g\cdot x_i)`
+    (fluid particles; conserved by an inviscid flow in a uniform field with fixed walls, dissipated
+    by viscosity).  Available when a term declares a body acceleration.
+
+    Reference: Monaghan (1994) J. Comput. Phys. 110, 399, sec. 4.
+    """
+
+    name: ClassVar[str] = "mechanical_energy"
+    reference: ClassVar[str] = "Monaghan (1994) JCP 110, 399"
+    needs: ClassVar[tuple] = ("m", "x", "v")
+
+    def available(self, ds):
+        return super().available(ds) and body_acceleration_of(ds) is not None
+
+    def compute(self, ds):
+        import xarray as xr
+
+        w = xr.DataArray(np.where(_fluid(ds), 1.0, 0.0), dims=("particle",))
+        ek = (w * 0.5 * ds["m"] * (ds["v"] ** 2).sum("spatial")).sum("particle")
+        return ek + PotentialEnergy().compute(ds)
+
+
+BUILTIN_DIAGNOSTICS = [KineticEnergy, InternalEnergy, TotalEnergy, LinearMomentum, MaxSpeed, PotentialEnergy,
+                       MechanicalEnergy]
 
 
 def time_series_diagnostics(ds, registry=None) -> dict:

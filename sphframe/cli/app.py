@@ -286,7 +286,9 @@ def analyze(
     output: Optional[str] = typer.Option(None, "-o", "--output", help="also write the time series to this netCDF file"),
     every: int = typer.Option(1, "--every", min=1, help="analyse every n-th frame"),
 ):
-    """Diagnostics of a run: energies, momenta, drop radius, central density, temperature, clustering."""
+    """Diagnostics of a run: energies (potential energy where a term declares a body acceleration),
+    momenta, temperature, the probe and gauge series, and for a drop (a free body of fluid) its
+    radius, central density and clustering."""
     ds = _open_run(run_file)
     from ..registry import default_registry
 
@@ -295,11 +297,15 @@ def analyze(
         ts = sub.sph.time_series()  # the registered diagnostics (built-in and plugins') and the drop geometry
     except (ZeroDivisionError, ValueError, FloatingPointError, IndexError) as exc:
         _fail(ScenarioError(f"cannot analyse '{run_file}' ({type(exc).__name__}: {exc}); is it a complete run?"))
-    cols = ["kinetic_energy", "total_energy", "angular_momentum", "radius_equivalent", "radius_profile",
-            "central_density", "central_pressure", "mean_temperature", "clustering_index", "n_clusters"]
+    drop = ["angular_momentum", "radius_equivalent", "radius_profile", "central_density", "central_pressure",
+            "clustering_index", "n_clusters"]
+    cols = ["kinetic_energy", "total_energy", "potential_energy", "mechanical_energy", *drop, "mean_temperature"]
+    if not ds.sph.is_drop():  # drop metrics only for drops
+        cols = [c for c in cols if c not in drop]
     short = {"kinetic_energy": "E_kin", "total_energy": "E_tot", "angular_momentum": "L", "radius_equivalent": "R_eq",
              "radius_profile": "R_prof", "central_density": "rho_c", "central_pressure": "p_c",
-             "mean_temperature": "T_mean", "clustering_index": "cluster", "n_clusters": "n_clust"}
+             "mean_temperature": "T_mean", "clustering_index": "cluster", "n_clusters": "n_clust",
+             "potential_energy": "E_pot", "mechanical_energy": "E_mech"}
     for name, cls in sorted(default_registry().components["diagnostic"].items()):
         if cls.distribution != "sphframe" and name in ts and ts[name].dims == ("time",) and name not in cols:
             cols.append(name)  # a plugin's time-series diagnostic gets a column
@@ -307,7 +313,7 @@ def analyze(
     cols = [c for c in cols if c in ts and np.isfinite(ts[c].values).any()]
     from ..analysis.rotation import analyze_columns  # two-group runs: rotation measured as rotation
 
-    rot_cols, rot_note = analyze_columns(sub)
+    rot_cols, rot_note = analyze_columns(sub) if ds.sph.is_drop() else ({}, None)
     for name, (label, values) in rot_cols.items():
         ts[name] = ("time", values)
         cols.append(name)
@@ -321,9 +327,37 @@ def analyze(
             typer.echo(f"relative total-energy drift: {(e[-1] - e[0]) / abs(e[0]):.3e}")
     if rot_note:
         typer.echo(rot_note)
+    probes = _echo_probe_series(ds)
     if output:
+        if probes.data_vars:
+            ts = ts.merge(probes)
         ts.to_netcdf(output)
         typer.echo(f"time series written to {output}")
+
+
+def _echo_probe_series(ds, rows: int = 20):
+    """Print the run's probe and gauge series (at most ``rows`` samples, evenly spread); return them."""
+    probes = ds.sph.probes()
+    if not probes.data_vars or probes.sizes.get("probe_time", 0) == 0:
+        return probes
+    t = probes["probe_time"].values
+    names = [n for n in probes.data_vars if n != "probe_step"]
+    cols, heads = [], []
+    for n in names:
+        da = probes[n]
+        if da.ndim == 1:
+            cols.append(da.values)
+            heads.append(n)
+        else:
+            for a in range(da.shape[1]):
+                cols.append(da.values[:, a])
+                heads.append(f"{n}[{'xyz'[a]}]")
+    typer.echo(f"probe series: {len(t)} samples, t = {t[0]:.4g} .. {t[-1]:.4g}")
+    wide = [max(11, len(h)) for h in heads]
+    typer.echo(f"{'time':>10} " + " ".join(f"{h:>{w}}" for h, w in zip(heads, wide)))
+    for k in np.unique(np.linspace(0, len(t) - 1, min(rows, len(t))).round().astype(int)):
+        typer.echo(f"{t[k]:10.4g} " + " ".join(f"{c[k]:{w}.5g}" for c, w in zip(cols, wide)))
+    return probes
 
 
 @app.command()

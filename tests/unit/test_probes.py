@@ -174,11 +174,17 @@ def _series(path):
         ds.close()
 
 
-def test_series_schedule_and_restart_continuation(tank, tmp_path):
+@pytest.fixture(scope="module")
+def tank_run(tank):
+    d, path = tank
+    run_scenario(str(path), output=str(d / "whole.nc"), max_steps=12)
+    return d / "whole.nc"
+
+
+def test_series_schedule_and_restart_continuation(tank, tank_run, tmp_path):
     _, path = tank
-    whole, split = tmp_path / "whole.nc", tmp_path / "split.nc"
-    run_scenario(str(path), output=str(whole), max_steps=12)
-    ts, frames = _series(whole)
+    split = tmp_path / "split.nc"
+    ts, frames = _series(tank_run)
     np.testing.assert_array_equal(frames, [0, 5, 10, 12])
     np.testing.assert_array_equal(ts["probe_step"].values, np.arange(0, 13, 2))
     assert ts["left_force"].dims == ("probe_time", "spatial") and ts["P1_p"].attrs["units"] == "1"
@@ -211,3 +217,25 @@ def test_the_schema_covers_the_probes():
     s = scenario_model(default_registry()).model_json_schema()
     names = set(s.get("$defs", {}))
     assert {"Probes", "PointProbe", "HeightGauge", "ForceGauge", "FrontGauge"} <= names
+
+
+# -- analyze and plot of any scene ---------------------------------------------------------------------
+def test_analyze_a_tank_shows_potential_energy_and_the_probes_not_drop_metrics(tank_run, tmp_path):
+    from typer.testing import CliRunner
+
+    from sphframe.cli.app import app
+
+    out = tmp_path / "ts.nc"
+    res = CliRunner().invoke(app, ["analyze", str(tank_run), "-o", str(out)], catch_exceptions=False)
+    assert res.exit_code == 0, res.output
+    head = res.stdout.splitlines()[0].split()
+    assert "E_pot" in head and "E_mech" in head and "R_eq" not in head and "rho_c" not in head, head
+    assert "probe series: 7 samples" in res.stdout and "left_force[x]" in res.stdout
+    import xarray as xr
+
+    with xr.open_dataset(out) as ts, open_run(str(tank_run)) as ds:
+        # E_p = -sum_fluid m g.x with g = (0, -1): sum m y over the fluid, per frame
+        fl = ds["group"].values == 0
+        naive = (ds["m"].values[fl] * ds["x"].values[:, fl, 1]).sum(axis=1)
+        np.testing.assert_allclose(ts["potential_energy"].values, naive, rtol=1e-13)
+        assert ts["left_force"].shape == (7, 2)
