@@ -369,9 +369,31 @@ def plot(
     output: str = typer.Option("particles.png", "-o", "--output", help="PNG file"),
     rotation: bool = typer.Option(False, "--rotation", help="instead: angle turned against time (principal axis, "
                                   "material line between the first two groups, integral of L/I)"),
+    view: Optional[str] = typer.Option(None, "--view", help="plane to draw, e.g. xz (default: xy; in 3D a side view "
+                                       "against gravity when the scene has one)"),
+    depth: Optional[str] = typer.Option(None, "--depth", help="3D: keep LO:HI along the third axis, or 'all' to "
+                                        "project everything (default: a slice 3 spacings thick through the middle)"),
+    probes: bool = typer.Option(False, "--probes", help="instead: the probe and gauge series against time, with "
+                                "the experimental reference the scenario names"),
 ):
-    """Particle positions at chosen times, coloured by a field (PNG)."""
+    """Particle positions at chosen times, coloured by a field (PNG); or the probe series (--probes)."""
     ds = _open_run(run_file)
+    if probes:
+        from ..analysis.plot import probe_figure
+
+        try:
+            typer.echo(f"wrote {probe_figure(ds, output, title=ds.attrs.get('title'))}")
+        except ValueError as exc:
+            _fail(ScenarioError(f"--probes: {exc}", path="--probes"))
+        return
+    from ..analysis.plot import depth_range, parse_view
+
+    for opt, check in (("--view", lambda: view is None or parse_view(view, int(ds.sizes["spatial"]))),
+                       ("--depth", lambda: depth in (None, "all") or depth_range(ds, 0, depth))):
+        try:
+            check()
+        except ValueError as exc:
+            _fail(ScenarioError(str(exc), path=opt))
     if rotation:
         from ..analysis.rotation import plot_rotation, rotation_series
 
@@ -411,7 +433,7 @@ def plot(
                             f"{', '.join(color_fields(ds))} (vectors by magnitude, tensors by Frobenius norm)",
                             path="--color"))
     try:
-        path = particles(ds, sel, field=field, path=output, title=ds.attrs.get("title"))
+        path = particles(ds, sel, field=field, path=output, title=ds.attrs.get("title"), view=view, depth=depth)
     except SphframeError as exc:
         _fail(exc)
     typer.echo(f"wrote {path}")

@@ -33,7 +33,8 @@ TANK = {
     "probes": {"every_steps": 2, "gauges": [
         {"name": "P1", "kind": "point", "position": [0.5, 0.25]},
         {"name": "H1", "kind": "height", "position": [0.5, 0.0]},
-        {"name": "front", "kind": "front", "group": "fluid", "axis": 0},
+        {"name": "front", "kind": "front", "group": "fluid", "axis": 0,
+         "reference": {"data": "martin_moyce_1952", "length": 1.0, "gravity": 1.0}},
         # the left wall with its corner rows (the corner's particles push on the fluid too)
         {"name": "left", "kind": "force", "group": "wall", "lower": [-1.0, -1.0], "upper": [0.0, 1.5],
          "viscous": False},
@@ -239,3 +240,23 @@ def test_analyze_a_tank_shows_potential_energy_and_the_probes_not_drop_metrics(t
         naive = (ds["m"].values[fl] * ds["x"].values[:, fl, 1]).sum(axis=1)
         np.testing.assert_allclose(ts["potential_energy"].values, naive, rtol=1e-13)
         assert ts["left_force"].shape == (7, 2)
+
+
+def test_plot_probes_with_the_reference_and_refusals(tank_run, tmp_path):
+    pytest.importorskip("matplotlib")
+    from typer.testing import CliRunner
+
+    from sphframe.cli.app import app
+    from sphframe.probes.references import MARTIN_MOYCE_A225, REFERENCES
+
+    png = tmp_path / "probes.png"
+    res = CliRunner().invoke(app, ["plot", str(tank_run), "--probes", "-o", str(png)], catch_exceptions=False)
+    assert res.exit_code == 0 and png.stat().st_size > 5000, res.output
+    # the reference in the scene's units: t = T / sqrt(2 g / L), x = Z L
+    t, x = REFERENCES["martin_moyce_1952"].to_scene(2.0, 9.81)
+    np.testing.assert_allclose(t, MARTIN_MOYCE_A225[:, 0] / np.sqrt(2 * 9.81 / 2.0), rtol=1e-15)
+    np.testing.assert_allclose(x, 2.0 * MARTIN_MOYCE_A225[:, 1], rtol=1e-15)
+    for args, opt in ((["--view", "xq"], "--view"), (["--depth", "1:0"], "--depth"), (["--depth", "a"], "--depth")):
+        res = CliRunner().invoke(app, ["plot", str(tank_run), *args, "-o", str(tmp_path / "bad.png")])
+        assert res.exit_code == 2 and opt in res.output and "Traceback" not in res.output, res.output
+    assert not (tmp_path / "bad.png").exists()
