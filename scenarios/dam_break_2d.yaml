@@ -24,3 +24,16 @@ terms:
 integrator: {name: leapfrog, dt: {cfl: 0.25}}
 run: {end_time: 2.2}
 output: {path: dam_break_2d.nc, every: 0.05}
+# Probes (sphframe.probes; series in the output, `sphframe analyze` prints them, `sphframe plot --probes`
+# draws them, the front against Martin & Moyce).  No water-height or pressure reference is bundled for
+# this geometry: the gauges record, nothing is compared.
+probes:
+  every: 0.01
+  gauges:
+    - {name: front, kind: front, group: water, axis: 0,
+       reference: {data: martin_moyce_1952, length: 1.0, gravity: 1.0}}
+    - {name: H_column, kind: height, position: [0.5, 0.0]}     # in the column, x = L/2
+    - {name: H_mid, kind: height, position: [2.5, 0.0]}        # mid-tank, x = 2.5 L
+    - {name: H_far, kind: height, position: [4.5, 0.0]}        # before the far wall, x = 4.5 L
+    - {name: P_wall, kind: point, position: [4.975, 0.1], fields: [p]}   # half a spacing off the far wall
+    - {name: far_wall, kind: force, group: wall, lower: [5.0, -1.0], upper: [6.0, 4.0], centre: [5.0, 0.0]}
