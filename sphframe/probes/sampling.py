@@ -53,19 +53,20 @@ def interpolate(points, x, m, rho, values, kernel, shepard=True, min_image=None)
     return out
 
 
-def kernel_sum(points, x, m, rho, kernel, min_image=None):
+def kernel_sum(points, x, m, rho, kernel, min_image=None, block=256):
     r""":math:`c(\mathbf r) = \sum_j V_j W(\mathbf r - \mathbf r_j, h)`, the fluid's volume fraction seen by
-    the kernel (1 inside the fluid, 1/2 on a plane free surface of a continuum, 0 outside)."""
+    the kernel (1 inside the fluid, 1/2 on a plane free surface of a continuum, 0 outside); the
+    points are taken ``block`` at a time against every particle."""
     points = np.atleast_2d(np.asarray(points, float))
     x = np.asarray(x, float)
     vol = np.asarray(m, float) / np.asarray(rho, float)
     dim = x.shape[1]
     out = np.zeros(len(points))
-    for k, pt in enumerate(points):
-        d = _diff(pt, x, min_image)
-        r = np.sqrt(np.einsum("ij,ij->i", d, d))
-        near = r < kernel.support
-        out[k] = float(np.sum(vol[near] * kernel.w(r[near], dim)))
+    for b in range(0, len(points), block):
+        d = _diff(points[b:b + block, None, :], x[None, :, :], min_image)
+        r = np.sqrt(np.einsum("pjd,pjd->pj", d, d))
+        w = np.where(r < kernel.support, kernel.w(np.minimum(r, kernel.support), dim), 0.0)
+        out[b:b + block] = w @ vol
     return out
 
 
@@ -106,7 +107,8 @@ def surface_height(base, top, axis, x, m, rho, kernel, threshold=0.5, resolution
     return float(z[k] + (c0 - threshold) / (c0 - c1) * dz)
 
 
-def pair_force(x, v, m, rho, p, body, fluid, kernel, nu=None, eta=0.1, centre=None, min_image=None):
+def pair_force(x, v, m, rho, p, body, fluid, kernel, nu=None, eta=0.1, centre=None, min_image=None,
+               block=128):
     r"""Force and moment of the fluid on a body (a wall or obstacle made of particles): minus the
     sum of the body particles' pair forces on the fluid particles,
 
@@ -122,42 +124,44 @@ def pair_force(x, v, m, rho, p, body, fluid, kernel, nu=None, eta=0.1, centre=No
     take from the fluid (Newton's third law): the momentum balance.  Terms other than these two
     (artificial viscosity, surface tension) are not included.
 
-    ``body`` and ``fluid`` are boolean masks or index arrays.  Returns ``(F, M)``.
+    ``body`` and ``fluid`` are boolean masks or index arrays; the body's particles are taken
+    ``block`` at a time.  Returns ``(F, M)``.
 
     Reference: Monaghan (2005) Rep. Prog. Phys. 68, 1703, eq. 3.6 (pressure force); Morris, Fox &
     Zhu (1997) J. Comput. Phys. 136, 214, eq. 8 (viscous force); Adami, Hu & Adams (2012) J.
     Comput. Phys. 231, 7057 (wall particles' pressure).
     """
     x = np.asarray(x, float)
+    v, m, rho = np.asarray(v, float), np.asarray(m, float), np.asarray(rho, float)
     dim = x.shape[1]
     bi = np.flatnonzero(body) if np.asarray(body).dtype == bool else np.asarray(body, int)
     fi = np.flatnonzero(fluid) if np.asarray(fluid).dtype == bool else np.asarray(fluid, int)
-    F = np.zeros(dim)
     Fj = np.zeros((len(bi), dim))
-    if len(bi) and len(fi):
-        sup = kernel.support
-        lo, hi = x[bi].min(axis=0) - sup, x[bi].max(axis=0) + sup
-        if min_image is None:  # only the fluid near the body
-            fi = fi[np.all((x[fi] >= lo) & (x[fi] <= hi), axis=1)]
-        h2 = (eta * kernel.h) ** 2
-        pr = np.asarray(p, float) / np.asarray(rho, float) ** 2
-        for a, j in enumerate(bi):
-            d = _diff(x[fi], x[j], min_image)  # r_ij = x_i - x_j
-            r = np.sqrt(np.einsum("ij,ij->i", d, d))
-            near = (r < sup) & (r > 0)
-            if not near.any():
-                continue
-            i = fi[near]
-            dd, rr = d[near], r[near]
-            gradW = (kernel.dwdr(rr, dim) / rr)[:, None] * dd  # grad_i W_ij
-            mm = np.asarray(m)[i] * m[j]
-            f = -(mm * (pr[i] + pr[j]))[:, None] * gradW
-            if nu:
-                mu_i, mu_j = rho[i] * nu, rho[j] * nu
-                coef = mm * (mu_i + mu_j) / (rho[i] * rho[j]) * np.einsum("ij,ij->i", dd, gradW) / (rr * rr + h2)
-                f = f + coef[:, None] * (np.asarray(v)[i] - v[j])
-            Fj[a] = -f.sum(axis=0)
-        F = Fj.sum(axis=0)
+    sup = kernel.support
+    h2 = (eta * kernel.h) ** 2
+    pr = np.asarray(p, float) / rho ** 2
+    for b in range(0, len(bi), block):  # body particles a block at a time, against the fluid near the block
+        j = bi[b:b + block]
+        i = fi
+        if min_image is None and len(i):
+            lo, hi = x[j].min(axis=0) - sup, x[j].max(axis=0) + sup
+            i = i[np.all((x[i] >= lo) & (x[i] <= hi), axis=1)]
+        if not len(i):
+            continue
+        d = _diff(x[None, i, :], x[j, None, :], min_image)  # r_ij = x_i - x_j, shape (body, fluid, dim)
+        r = np.sqrt(np.einsum("jid,jid->ji", d, d))
+        near = (r < sup) & (r > 0)
+        rs = np.where(near, r, 1.0)
+        dw = np.where(near, kernel.dwdr(np.minimum(rs, sup), dim) / rs, 0.0)
+        gradW = dw[:, :, None] * d  # grad_i W_ij
+        mm = m[j][:, None] * m[i][None, :]
+        f = -(mm * (pr[j][:, None] + pr[i][None, :]))[:, :, None] * gradW
+        if nu:
+            rj, ri = rho[j][:, None], rho[i][None, :]
+            coef = mm * nu * (ri + rj) / (ri * rj) * np.einsum("jid,jid->ji", d, gradW) / (rs * rs + h2)
+            f = f + coef[:, :, None] * (v[None, i, :] - v[j, None, :])
+        Fj[b:b + block] = -f.sum(axis=1)
+    F = Fj.sum(axis=0)
     c = np.zeros(dim) if centre is None else np.asarray(centre, float)
     arm = x[bi] - c if len(bi) else np.zeros((0, dim))
     if dim == 2:
