@@ -31,7 +31,8 @@ probes:
   every: 0.01
   gauges:
     - {name: front, kind: front, group: water, axis: 0,
-       reference: {data: martin_moyce_1952, length: 1.0, gravity: 1.0}}
+       reference: [{data: martin_moyce_1952, length: 1.0, gravity: 1.0},
+                   {data: koshizuka_oka_1996, length: 1.0, gravity: 1.0}]}
     - {name: H_column, kind: height, position: [0.5, 0.0]}     # in the column, x = L/2
     - {name: H_mid, kind: height, position: [2.5, 0.0]}        # mid-tank, x = 2.5 L
     - {name: H_far, kind: height, position: [4.5, 0.0]}        # before the far wall, x = 4.5 L

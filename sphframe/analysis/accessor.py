@@ -195,20 +195,6 @@ class SPHAccessor:
         return out
 
 
-def _support_ratio(ds) -> float:
-    """q_max = support / h of the run's kernel (1 for Lucy, 2 for Wendland C2): the ``kernel_support``
-    and ``smoothing_length`` attributes, else the registered kernel's ``q_max``, else 1."""
-    a = ds.attrs
-    if "kernel_support" in a and a.get("smoothing_length"):
-        return float(a["kernel_support"]) / float(a["smoothing_length"])
-    try:
-        from ..registry import default_registry
-
-        return float(default_registry().get("kernel", a["kernel"]).q_max)
-    except Exception:  # noqa: BLE001 - an unknown or foreign kernel: the Lucy convention
-        return 1.0
-
-
 _TIME_SERIES_UNITS = {"radius_equivalent": "length", "radius_profile": "length", "central_density": "mass length-3"}
 _TIME_SERIES_DESCRIPTIONS = {
     "kinetic_energy": "total kinetic energy sum m v^2/2",

@@ -261,11 +261,13 @@ def probe_figure(ds: xr.Dataset, path: str = "probes.png", title: str | None = N
             for c in range(da.shape[1]):
                 a.plot(t, da.values[:, c], "-", lw=1.2, label=f"sphframe, {_AXES[c]}")
         spec = json.loads(da.attrs.get("probe_spec", "{}") or "{}")
-        ref = spec.get("reference")
-        if ref and ref.get("data") in REFERENCES:
+        refs = spec.get("reference") or []
+        for ref, mark in zip(refs if isinstance(refs, list) else [refs], "osD^v"):
+            if ref.get("data") not in REFERENCES:
+                continue
             r = REFERENCES[ref["data"]]
             rt, rv = r.to_scene(float(ref.get("length", 1.0)), float(ref.get("gravity", 1.0)))
-            a.plot(rt, rv, "o", ms=4, mfc="none", color="k", label=r.citation.split(",")[0])
+            a.plot(rt, rv, mark, ms=4, mfc="none", color="k", label=r.citation.split(",")[0])
         a.set_xlabel(f"t [{tu}]" if tu else "t", fontsize=8)
         long = da.attrs.get("long_name", name)
         a.set_ylabel(f"{name} [{u}]" if u else name, fontsize=8)

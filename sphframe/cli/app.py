@@ -132,6 +132,10 @@ def validate(
 
             t0 = time.perf_counter()
             sim = build_from_file(scenario, set_)
+            if sim.scenario.probes is not None:  # the probes against the built scene (groups, coordinates)
+                from ..probes.recorder import ProbeRecorder
+
+                ProbeRecorder(sim)
             report += (f"\ncompiled {len(sim.loops)} fused loop(s) ({', '.join(sim.compiled_terms)}) in "
                        f"{time.perf_counter() - t0:.1f} s")
             dt0 = _initial_step(sim)

@@ -51,7 +51,7 @@ class ProbeRecorder:
         self._sel = {}
         dp = getattr(sim.context, "dp", None)
         self._half = 0.5 * float(dp) if dp else 0.0
-        top = float(sim.bounds[-1][1]) if sim.bounds is not None else None
+        bounds = sim.bounds
         for k, g in enumerate(self.spec.gauges):
             path = f"probes.gauges[{k}]"
             for key in ("position", "centre", "lower", "upper"):
@@ -77,16 +77,16 @@ class ProbeRecorder:
                         raise ScenarioError(f"the box of probe '{g.name}' holds none of group '{g.group}''s particles",
                                             path=f"{path}.lower")
                 self._sel[g.name] = sel
-            if g.kind == "height" and g.top is None and top is None:
+            if g.kind == "height" and g.top is None and bounds is None:
                 raise ScenarioError(f"give 'top' for height gauge '{g.name}': the domain has no bounds",
                                     path=f"{path}.top")
-            if g.reference is not None:
+            for r in g.references():
                 from .references import REFERENCES
 
-                if g.reference.data not in REFERENCES:
-                    raise ScenarioError(f"unknown reference data '{g.reference.data}' for probe '{g.name}'; bundled: "
-                                        f"{', '.join(REFERENCES)}", path=f"{path}.reference.data")
-        self._top = top
+                if r.data not in REFERENCES:
+                    raise ScenarioError(f"unknown reference data '{r.data}' for probe '{g.name}'; bundled: "
+                                        f"{', '.join(REFERENCES)}", path=f"{path}.reference")
+        self._bounds = bounds
         # the viscous force takes the kinematic viscosity the terms declare (Term.kinematic_viscosity),
         # at the fluid's median initial density; None without one
         rho0 = float(np.median(sim.fields["rho"][self._fluid])) if "rho" in sim.fields else 1.0
@@ -147,7 +147,7 @@ class ProbeRecorder:
                     out[f"probe_{g.name}_{q}"] = r[0]
             elif g.kind == "height":
                 axis = self.dim - 1 if g.axis is None else g.axis
-                top = g.top if g.top is not None else self._top
+                top = g.top if g.top is not None else float(self._bounds[axis][1])
                 out[f"probe_{g.name}_height"] = sampling.surface_height(
                     g.position, top, axis, x[fl], m[fl], rho[fl], sim.kernel, g.threshold, g.resolution, mi)
             elif g.kind == "front":

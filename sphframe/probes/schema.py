@@ -35,7 +35,12 @@ class Reference(_Strict):
 
 class _Gauge(_Strict):
     name: str = Field(description="name of the series (letters, digits, _): variables probe_<name>_<quantity>")
-    reference: Reference | None = Field(None, description="experimental reference the plot draws with the series")
+    reference: Reference | list[Reference] | None = Field(
+        None, description="experimental reference(s) the plot draws with the series")
+
+    def references(self) -> list[Reference]:
+        r = self.reference
+        return [] if r is None else (list(r) if isinstance(r, list) else [r])
 
     @field_validator("name")
     @classmethod

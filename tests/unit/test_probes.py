@@ -164,6 +164,12 @@ def test_a_probe_naming_an_unknown_group_is_refused_before_any_file(tank, tmp_pa
         run_scenario(str(p), output=str(tmp_path / "bad.nc"), max_steps=1)
     assert e.value.path == "probes.gauges[3].group" and "fluid, wall" in str(e.value)
     assert not (tmp_path / "bad.nc").exists()
+    from typer.testing import CliRunner
+
+    from sphframe.cli.app import app
+
+    res = CliRunner().invoke(app, ["validate", str(p), "--compile"])  # validate --compile says so too
+    assert res.exit_code == 2 and "probes.gauges[3].group" in res.output and "Traceback" not in res.output
 
 
 # -- the series in the dataset --------------------------------------------------------------------------
@@ -252,10 +258,12 @@ def test_plot_probes_with_the_reference_and_refusals(tank_run, tmp_path):
     png = tmp_path / "probes.png"
     res = CliRunner().invoke(app, ["plot", str(tank_run), "--probes", "-o", str(png)], catch_exceptions=False)
     assert res.exit_code == 0 and png.stat().st_size > 5000, res.output
-    # the reference in the scene's units: t = T / sqrt(2 g / L), x = Z L
+    # the references in the scene's units: t = T / sqrt(2 g / L), x = Z L
     t, x = REFERENCES["martin_moyce_1952"].to_scene(2.0, 9.81)
     np.testing.assert_allclose(t, MARTIN_MOYCE_A225[:, 0] / np.sqrt(2 * 9.81 / 2.0), rtol=1e-15)
     np.testing.assert_allclose(x, 2.0 * MARTIN_MOYCE_A225[:, 1], rtol=1e-15)
+    t, x = REFERENCES["koshizuka_oka_1996"].to_scene(0.146, 9.81)
+    assert (t[0], x[0]) == (0.0, 0.146) and t[-1] == pytest.approx(3.096 / np.sqrt(2 * 9.81 / 0.146), rel=1e-15)
     for args, opt in ((["--view", "xq"], "--view"), (["--depth", "1:0"], "--depth"), (["--depth", "a"], "--depth")):
         res = CliRunner().invoke(app, ["plot", str(tank_run), *args, "-o", str(tmp_path / "bad.png")])
         assert res.exit_code == 2 and opt in res.output and "Traceback" not in res.output, res.output
