@@ -11,8 +11,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
+from pydantic import Field
 
-from ..components.base import Component
+from ..components.base import Component, Params
 
 if TYPE_CHECKING:  # pragma: no cover
     import xarray as xr
@@ -144,6 +145,19 @@ def _fluid(ds):
     return np.asarray(ds["group"].values) < ng
 
 
+class GravityParams(Params):
+    gravity: list[float] | None = Field(
+        None, description="the body acceleration g (default: the sum of what the run's terms declare)",
+        json_schema_extra={"units": "length time-2"})
+
+
+def _gravity(diag, ds):
+    g = diag.params.gravity if diag.params is not None else None
+    if g is not None:
+        return np.asarray(g, float) if len(g) == ds.sizes["spatial"] else None
+    return body_acceleration_of(ds)
+
+
 class PotentialEnergy(Diagnostic):
     r"""Potential energy of the fluid in the uniform body acceleration g its terms declare
     (:meth:`Term.body_acceleration`, e.g. gravity), :math:`E_p = -\sum_i m_i\,g\cdot x_i` over the
@@ -156,12 +170,14 @@ class PotentialEnergy(Diagnostic):
     name: ClassVar[str] = "potential_energy"
     reference: ClassVar[str] = "Monaghan (1994) JCP 110, 399"
     needs: ClassVar[tuple] = ("m", "x")
+    Params = GravityParams
+    example_params: ClassVar[dict] = {"gravity": [0.0, -1.0]}
 
     def available(self, ds):
-        return super().available(ds) and body_acceleration_of(ds) is not None
+        return super().available(ds) and _gravity(self, ds) is not None
 
     def compute(self, ds):
-        g = body_acceleration_of(ds)
+        g = _gravity(self, ds)
         fl = _fluid(ds)
         import xarray as xr
 
@@ -181,16 +197,18 @@ class MechanicalEnergy(Diagnostic):
     name: ClassVar[str] = "mechanical_energy"
     reference: ClassVar[str] = "Monaghan (1994) JCP 110, 399"
     needs: ClassVar[tuple] = ("m", "x", "v")
+    Params = GravityParams
+    example_params: ClassVar[dict] = {"gravity": [0.0, -1.0]}
 
     def available(self, ds):
-        return super().available(ds) and body_acceleration_of(ds) is not None
+        return super().available(ds) and _gravity(self, ds) is not None
 
     def compute(self, ds):
         import xarray as xr
 
         w = xr.DataArray(np.where(_fluid(ds), 1.0, 0.0), dims=("particle",))
         ek = (w * 0.5 * ds["m"] * (ds["v"] ** 2).sum("spatial")).sum("particle")
-        return ek + PotentialEnergy().compute(ds)
+        return ek + PotentialEnergy(self.params).compute(ds)
 
 
 BUILTIN_DIAGNOSTICS = [KineticEnergy, InternalEnergy, TotalEnergy, LinearMomentum, MaxSpeed, PotentialEnergy,
