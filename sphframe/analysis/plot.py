@@ -126,6 +126,14 @@ def depth_range(ds: xr.Dataset, axis: int, depth: str | None) -> tuple[float, fl
     return mid - 1.5 * sp, mid + 1.5 * sp
 
 
+def depth_order(x, ha: int, va: int, da: int) -> np.ndarray:
+    """Drawing order of a projection, far particles first: the viewer is on the side of
+    :math:`e_h \\times e_v` (above an xy view, at -y before an xz view), so that the particles
+    nearer to the viewer are drawn over those behind them."""
+    toward = 1.0 if (ha, va, da) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    return np.argsort(toward * np.asarray(x)[:, da], kind="stable")
+
+
 def particles(ds: xr.Dataset, times, field: str = "rho", path: str = "particles.png", ncols: int | None = None,
               size: float | None = None, title: str | None = None, vmin=None, vmax=None,
               view: str | None = None, depth: str | None = None) -> str:
@@ -137,7 +145,7 @@ def particles(ds: xr.Dataset, times, field: str = "rho", path: str = "particles.
     no part in the colour range.  A 3D run is drawn in the plane ``view`` (:func:`default_view`:
     a side view when gravity is declared) clipped in depth (:func:`depth_range`: by default a
     slice three spacings thick through the middle; ``depth="all"`` projects everything, nearer
-    particles drawn over farther ones)."""
+    particles drawn over farther ones, the viewer on the side of :math:`e_h \\times e_v`)."""
     plt = _mpl()
     dim = int(ds.sizes["spatial"])
     ha, va, da = parse_view(view or default_view(ds), dim)
@@ -173,7 +181,7 @@ def particles(ds: xr.Dataset, times, field: str = "rho", path: str = "particles.
         if da is not None:
             if clip is not None:
                 keep = (x[:, da] >= clip[0]) & (x[:, da] <= clip[1])
-            order = np.argsort(-x[:, da], kind="stable")  # far (large depth) first: near ones drawn over them
+            order = depth_order(x, ha, va, da)
         w = order[(is_wall & keep)[order]]
         f = order[(~is_wall & keep)[order]]
         if len(w):

@@ -8,7 +8,7 @@ import xarray as xr
 import yaml
 from typer.testing import CliRunner
 
-from sphframe.analysis.plot import default_view, depth_range, parse_view
+from sphframe.analysis.plot import default_view, depth_order, depth_range, parse_view
 from sphframe.cli.app import app
 
 pytest.importorskip("matplotlib")
@@ -44,6 +44,11 @@ def test_views_and_depth_clips(tmp_path):
     lo, hi = depth_range(ds, 1, None)  # three spacings thick about the middle of y in [-0.05, 0.55]
     assert (lo, hi) == pytest.approx((0.25 - 0.15, 0.25 + 0.15))
     assert depth_range(ds, 1, "all") is None and depth_range(ds, 1, "0.1:0.2") == (0.1, 0.2)
+    # far first: seen from +z onto xy (z ascending), from -y onto xz (y descending)
+    x = np.array([[0, 0, 0.3], [0, 0.2, 0.1], [0, 0.1, 0.2]])
+    np.testing.assert_array_equal(depth_order(x, 0, 1, 2), [1, 2, 0])
+    np.testing.assert_array_equal(depth_order(x, 0, 2, 1), [1, 2, 0])
+    np.testing.assert_array_equal(depth_order(x, 2, 0, 1), [0, 2, 1])
     ds2, _ = _tank(tmp_path, gravity=(-1.0, 0.0, 0.0))
     assert default_view(ds2) == "yx"
 
