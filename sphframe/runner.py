@@ -153,8 +153,14 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
     """Build and run a scenario; with ``restart`` continue from that file's last complete frame
     (appending to it, unless ``output`` names another file)."""
     from .output.lock import OutputLock, describe_holder, holder_if_locked
+    from .parallel import world
     from .scenario.load import load_scenario
 
+    if world() is not None:  # mpiexec -n N with N > 1: one run on N ranks (sphframe/parallel/)
+        from .parallel.run import run_scenario as run_parallel
+
+        return run_parallel(world(), path, output, overrides, max_steps, threads, progress, restart, overwrite,
+                            allow_changes)
     check_threads(threads)  # before the (slow) build: a bad --threads fails at once
     scenario, resolved = load_scenario(path, overrides)
     out, where, append = _output_target(path, resolved, scenario, output, restart)

@@ -174,6 +174,11 @@ class Simulation:
         self._lists: dict[float, _CachedList] = {}
         self.list_builds = 0
 
+    #: the parallel machinery (:class:`sphframe.parallel.exchange.Exchange`) of a run on several MPI
+    #: ranks: halo exchange before each loop, migration at the top of a step, global reductions for the
+    #: time step and the guard; ``None`` in a serial run (then none of it runs)
+    exchange = None
+
     # -- reports -------------------------------------------------------------------------
     @property
     def compiled_terms(self) -> list[str]:
@@ -239,9 +244,13 @@ class Simulation:
         x = f["x"]
         lists = {}
         empty = (np.zeros(self.n + 1, np.int64), np.zeros(0, np.int64))
-        for lp in self.loops:
+        for k, lp in enumerate(self.loops):
+            if self.exchange is not None:
+                self.exchange.before_loop(self, k)
             for b, ready in lp.before:
                 b.prepare(self, ready)
+                if self.exchange is not None:
+                    self.exchange.after_prepare(self, k, b)
             if lp.is_pair:
                 if lp.cutoff not in lists:
                     lists[lp.cutoff] = self.neighbours(lp.cutoff)
@@ -260,6 +269,8 @@ class Simulation:
 
     # -- time step -----------------------------------------------------------------------
     def time_step(self) -> float:
+        if self.exchange is not None:
+            return self.exchange.time_step(self)
         ts = self.integrator.params.dt
         if ts.fixed is not None:
             return ts.fixed
@@ -302,6 +313,8 @@ class Simulation:
     def check_finite(self) -> None:
         """The blow-up guard: non-finite state, non-positive density, density at or beyond the EOS bound,
         non-positive temperature where an energy equation runs, a runaway speed, total-energy drift."""
+        if self.exchange is not None:
+            return self.exchange.check_finite(self)
         for name in list(dict.fromkeys(["x", "v"] + [s for s, _ in self.evolved] + [r for _, r in self.evolved])):
             a = self.fields[name]
             i = int(_first_nonfinite(np.ascontiguousarray(a))) if a.size else -1
@@ -462,6 +475,8 @@ class Simulation:
                 checked = self.step
                 writer.write_frame(self)
             while self.time < end_time * (1 - 1e-12) and (max_steps is None or steps_here < max_steps):
+                if self.exchange is not None:  # migration (may change the local particle set)
+                    backup = self.exchange.before_step(self, backup)
                 dt = self._next_dt(end_time, next_out, min_dt)
                 for k, a in backup.items():
                     np.copyto(a, self.fields[k])

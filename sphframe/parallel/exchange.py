@@ -1,0 +1,422 @@
+r"""Halo exchange, migration, global reductions and the gather for output: one run on several ranks.
+
+Layout.  Every rank holds the particles it *owns* and its *ghosts* (copies of particles owned by other
+ranks within the halo width ``W`` of its slab), together in one set of field arrays **ordered by global
+id** (the particle's index in the serial run).  The neighbour lists are sorted by index
+(:mod:`sphframe.neighbours.cell_list`) and the fused loops skip pairs beyond the kernel support, so every
+owned particle sees exactly the serial neighbours in the serial order: the pair sums, and with the exact
+reductions below the whole trajectory, are bit for bit those of the serial run.
+
+Halo.  Before each loop the owners send the fields that loop reads and that change during a run
+(positions, evolved states, fields some operation or boundary writes; static fields such as the mass
+travel only with migration), point to point (``Isend``/``Irecv``) and only between ranks that share
+ghosts.  A loop after which solid boundaries set their particles' values (``CompiledLoop.before``) gets
+the fields those boundaries read before ``prepare`` and what they wrote after it.
+
+Width.  ``W = r_c (1 + s)`` with ``r_c`` the largest cut-off of all pair loops (the kernel support and any
+longer range, such as the vdW cohesion range ``H = 2h``) and ``s = max(run.neighbour_skin, HALO_SKIN)``.
+Ghost sets stay valid while no two particles together moved more than ``s r_c`` since the last
+migration; before every step :meth:`Exchange.before_step` checks the global maximum displacement (plus
+twice the last step's ``v_max dt`` as a margin) and migrates when that is reached.
+
+Migration.  Each owner computes its particles' new owners (rebalancing the slabs first when the
+imbalance exceeds :attr:`Exchange.REBALANCE`) and the ranks that need them as ghosts, and sends the
+rows (every per-particle field, with the global id) with one ``alltoall``.  Solid boundaries (walls) are
+particles like the fluid: each rank keeps its own contiguous run of their global ids and the boundary's
+per-particle arrays are cut to it.
+
+Reductions.  The adaptive time step uses the global maxima of ``|v|``, ``c``, ``|dv/dt|`` and each
+operation's diffusivity and the global minimum of each operation's own limit (``Allreduce``), over
+owned particles only, so ``dt`` is the serial one exactly.  The blow-up guard runs on each rank's owned
+particles, the outcomes are ``allgather``-ed, and every rank raises the same error, naming the particle
+by its global id.  The total energy is a global sum (for the energy-drift guard).
+
+Reference for the scheme: the ghost/halo decomposition of parallel particle codes, e.g. S. Plimpton,
+"Fast parallel algorithms for short-range molecular dynamics", J. Comput. Phys. 117 (1995) 1-19.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import re
+import time as _time
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..errors import SimulationError
+from .decomposition import Slabs, slab_axis
+
+
+class OwnedView(Mapping):
+    """The owned rows of each per-particle field (copied on first access), other fields as they are."""
+
+    def __init__(self, fields, own, n):
+        self._f, self._own, self._n, self._c = fields, own, n, {}
+
+    def __getitem__(self, k):
+        if k not in self._c:
+            a = self._f[k]
+            self._c[k] = a[self._own] if (a.ndim and a.shape[0] == self._n) else a
+        return self._c[k]
+
+    def __iter__(self):
+        return iter(self._f)
+
+    def __len__(self):
+        return len(self._f)
+
+
+class _Proxy:
+    """The simulation seen through other fields / particle count (everything else delegated)."""
+
+    def __init__(self, sim, fields, n, **extra):
+        self.__dict__.update(_sim=sim, fields=fields, n=n, **extra)
+
+    def __getattr__(self, name):
+        return getattr(self._sim, name)
+
+
+class Exchange:
+    """The parallel machinery a :class:`~sphframe.simulation.Simulation` calls (``sim.exchange``)."""
+
+    #: rebalance the slabs when max_r n_r / mean - 1 exceeds this (checked at every migration)
+    REBALANCE = 0.1
+    #: the least halo skin, as a fraction of the largest cut-off
+    HALO_SKIN = 0.25
+
+    def __init__(self, comm, sim):
+        from mpi4py import MPI
+
+        self.MPI, self.comm, self.rank, self.size = MPI, comm, comm.rank, comm.size
+        self.N, self.dim = sim.n, sim.dim
+        self.per_particle = [k for k, a in sim.fields.items() if a.ndim and a.shape[0] == self.N]
+        cuts = [lp.cutoff for lp in sim.loops if lp.is_pair]
+        if any(b.count for b in sim.boundaries):
+            cuts.append(float(sim.kernel.support))
+        self.cutoff = max(cuts) if cuts else float(sim.kernel.support)
+        self.skin = max(float(sim.skin), self.HALO_SKIN)
+        self.width = self.cutoff * (1.0 + self.skin)
+        self._loop_fields(sim)
+        self._walls = [(b, copy.copy(b)) for b in sim.boundaries if b.count]
+        self.stats = {"halo_exchanges": 0, "halo_messages": 0, "halo_bytes": 0, "halo_time_s": 0.0,
+                      "migrations": 0, "migration_time_s": 0.0, "rebalances": 0, "ghosts": 0}
+
+    def _loop_fields(self, sim) -> None:
+        """Per loop: the changing fields it reads (``pre``), and per solid boundary what it writes (``post``)."""
+        writes_of = {}
+        for op in sim.ops:
+            writes_of.setdefault(op.name, set()).update(op.writes)
+        prepares = set().union(*(set(getattr(b, "prepares", ())) for b in sim.boundaries)) if sim.boundaries else set()
+        dynamic = {"x"} | {s for s, _ in sim.evolved} | {r for _, r in sim.evolved} | prepares
+        dynamic |= set().union(*(set(op.writes) for op in sim.ops)) if sim.ops else set()
+        self.dynamic = dynamic
+        self.pre, self.post = [], []
+        for lp in sim.loops:
+            written = set().union(*(writes_of.get(n, set()) for n in lp.op_names)) if lp.op_names else set()
+            reads = [f for f in lp.field_names if f not in written and f in dynamic and f != "x"]
+            names = ["x"] + reads if lp.is_pair else []
+            post = {}
+            for b, _ in lp.before:
+                bp = [f for f in getattr(b, "prepares", ()) if f in sim.fields]
+                names += [f for f in bp if f not in names]
+                post[id(b)] = bp
+            self.pre.append(names)
+            self.post.append(post)
+
+    # -- layout ------------------------------------------------------------------------------
+    def distribute(self, sim) -> None:
+        """Cut the full (replicated) arrays of ``sim`` down to this rank's owned particles and ghosts."""
+        x = sim.fields["x"]
+        axis = slab_axis(x, sim._lo, sim._hi, sim._pmask)
+        self.decomp = Slabs(self.size, axis, sim._lo[axis], sim._hi[axis], bool(sim._pmask[axis]))
+        self.decomp.fit_exact(x)
+        owner = self.decomp.owner(x)
+        keep = np.flatnonzero((owner == self.rank) | self.decomp.near(x, self.rank, self.width))
+        rows = {k: sim.fields[k][keep] for k in self.per_particle}
+        self._install(sim, keep.astype(np.int64), owner[keep], rows)
+
+    def _install(self, sim, gid, owner, rows) -> None:
+        """Make ``rows`` (ordered by ``gid``) the simulation's fields; the halo plan; the boundaries' slices."""
+        self.gid, self.owner = gid, owner
+        self.own = np.flatnonzero(owner == self.rank)
+        for k in self.per_particle:
+            sim.fields[k] = np.ascontiguousarray(rows[k])
+        sim.n = len(gid)
+        sim._lists.clear()
+        x = sim.fields["x"]
+        xo = x[self.own]
+        self._x0 = xo.copy()
+        self.send = {}
+        for q in range(self.size):
+            if q != self.rank:
+                m = self.decomp.near(xo, q, self.width)
+                if m.any():
+                    self.send[q] = self.own[m]
+        self.recv = {int(q): np.flatnonzero(owner == q) for q in np.unique(owner) if q != self.rank}
+        self.stats["ghosts"] = int(len(gid) - len(self.own))
+        for b, pristine in self._walls:
+            self._cut_boundary(b, pristine, gid)
+
+    def _cut_boundary(self, b, pristine, gid) -> None:
+        """Give boundary ``b`` this rank's part of ``pristine``: its run of global ids and per-particle arrays."""
+        off, cnt = pristine.offset, pristine.count
+        j0, j1 = int(np.searchsorted(gid, off)), int(np.searchsorted(gid, off + cnt))
+        sel = gid[j0:j1] - off
+
+        def cut(v):
+            if isinstance(v, np.ndarray) and v.ndim:
+                if v.shape[0] == cnt:
+                    return v[sel]
+                if v.shape[0] == self.N:
+                    return v[gid]
+            if isinstance(v, dict) and v and all(isinstance(a, np.ndarray) for a in v.values()):
+                return {k: cut(a) for k, a in v.items()}
+            return v
+
+        for name, v in vars(pristine).items():
+            setattr(b, name, cut(v))
+        b.offset, b.count = j0, j1 - j0
+
+    # -- halo ----------------------------------------------------------------------------------
+    def _exchange(self, sim, names) -> None:
+        """Owners send ``names`` of the particles that are ghosts elsewhere; ghosts receive them."""
+        if not names or (not self.send and not self.recv):
+            return
+        t0 = _time.perf_counter()
+        MPI, f = self.MPI, sim.fields
+        widths = [int(np.prod(f[k].shape[1:])) for k in names]
+        cols = sum(widths)
+        reqs, bufs, got = [], [], {}
+        for q, idx in self.recv.items():
+            buf = np.empty((len(idx), cols))
+            got[q] = buf
+            reqs.append(self.comm.Irecv(buf, source=q, tag=7))
+        for q, idx in self.send.items():
+            buf = np.empty((len(idx), cols))
+            c = 0
+            for k, w in zip(names, widths):
+                buf[:, c:c + w] = f[k][idx].reshape(len(idx), w)
+                c += w
+            bufs.append(buf)
+            reqs.append(self.comm.Isend(buf, dest=q, tag=7))
+            self.stats["halo_bytes"] += buf.nbytes
+        MPI.Request.Waitall(reqs)
+        for q, buf in got.items():
+            idx = self.recv[q]
+            c = 0
+            for k, w in zip(names, widths):
+                a = f[k]
+                a[idx] = buf[:, c:c + w].reshape((len(idx),) + a.shape[1:]).astype(a.dtype, copy=False)
+                c += w
+        self.stats["halo_exchanges"] += 1
+        self.stats["halo_messages"] += len(self.send)
+        self.stats["halo_time_s"] += _time.perf_counter() - t0
+
+    def before_loop(self, sim, k: int) -> None:
+        """Called by ``Simulation.evaluate`` before loop ``k`` (and before its boundaries' ``prepare``)."""
+        self._exchange(sim, self.pre[k])
+
+    def after_prepare(self, sim, k: int, b) -> None:
+        """Called after boundary ``b`` set its particles' values for loop ``k``: send those to the ghosts."""
+        self._exchange(sim, self.post[k].get(id(b), []))
+
+    # -- migration -----------------------------------------------------------------------------
+    def before_step(self, sim, backup: dict) -> dict:
+        """Called at the top of every step: migrate when the ghost sets may run out; returns ``backup``
+        (the run's copy of the state before a step), re-allocated when the local particle set changed."""
+        MPI = self.MPI
+        f = sim.fields
+        xo, vo = f["x"][self.own], f["v"][self.own]
+        e = xo - self._x0
+        e = np.where(sim._pmask, e - sim._box * np.rint(e / sim._box), e)
+        d = np.array([math.sqrt(float((e * e).sum(axis=1).max())) if len(e) else 0.0,
+                      math.sqrt(float((vo * vo).sum(axis=1).max())) if len(vo) else 0.0])
+        self.comm.Allreduce(MPI.IN_PLACE, d, op=MPI.MAX)
+        dt = sim.dt or 0.0
+        if 2.0 * (d[0] + 2.0 * d[1] * dt) < self.skin * self.cutoff:
+            return backup
+        self.migrate(sim)
+        return {k: sim.fields[k].copy() for k in backup}
+
+    def migrate(self, sim) -> None:
+        """Send every owned particle to its new owner and to the ranks that need it as a ghost."""
+        t0 = _time.perf_counter()
+        f = sim.fields
+        xo = f["x"][self.own]
+        counts = np.array(self.comm.allgather(len(self.own)))
+        if counts.max() > (1.0 + self.REBALANCE) * counts.mean():
+            self.decomp.fit_histogram(self.comm, xo)
+            self.stats["rebalances"] += 1
+        new_owner = self.decomp.owner(xo)
+        out = []
+        for q in range(self.size):
+            sel = (new_owner == q) | self.decomp.near(xo, q, self.width)
+            rows = self.own[sel]
+            out.append((self.gid[rows], new_owner[sel], {k: f[k][rows] for k in self.per_particle}) if len(rows)
+                       else None)
+        got = [g for g in self.comm.alltoall(out) if g is not None]
+        gid = np.concatenate([g[0] for g in got]) if got else np.zeros(0, np.int64)
+        order = np.argsort(gid, kind="stable")
+        owner = np.concatenate([g[1] for g in got])[order] if got else np.zeros(0, np.int64)
+        rows = {k: (np.concatenate([g[2][k] for g in got])[order] if got else f[k][:0]) for k in self.per_particle}
+        self._install(sim, gid[order], owner, rows)
+        self.stats["migrations"] += 1
+        self.stats["migration_time_s"] += _time.perf_counter() - t0
+
+    # -- reductions ----------------------------------------------------------------------------
+    def owned(self, sim) -> OwnedView:
+        return OwnedView(sim.fields, self.own, sim.n)
+
+    def time_step(self, sim) -> float:
+        """The adaptive time step of ``Simulation.time_step`` from global maxima: the serial value exactly."""
+        from ..simulation import _max_norm
+
+        MPI = self.MPI
+        ts = sim.integrator.params.dt
+        if ts.fixed is not None:
+            return ts.fixed
+        f, h = self.owned(sim), sim.kernel.h
+        n = len(self.own)
+        vals = [_max_norm(np.ascontiguousarray(f["v"])), float(f["c"].max()) if "c" in f and n else 0.0,
+                _max_norm(np.ascontiguousarray(f["dvdt"]))]
+        for op in sim.ops:
+            vals.append(float(op.max_diffusivity(f) or 0.0))
+            t = op.max_time_step(f, sim.context)
+            vals.append(-float(t) if t else -math.inf)
+        g = np.array(vals, float)
+        self.comm.Allreduce(MPI.IN_PLACE, g, op=MPI.MAX)
+        vmax, cmax, amax = g[0], g[1], g[2]
+        limits = []
+        if cmax + vmax > 0:
+            limits.append(ts.cfl * h / (cmax + vmax))
+        if amax > 0:
+            limits.append(ts.force * math.sqrt(h / amax))
+        for k in range(len(sim.ops)):
+            d, t = g[3 + 2 * k], -g[4 + 2 * k]
+            if d:
+                limits.append(ts.viscous * h * h / d)
+            if math.isfinite(t):
+                limits.append(t)
+        if ts.max is not None:
+            limits.append(ts.max)
+        if not limits:
+            raise SimulationError("no criterion limits the adaptive time step (no sound speed, motion or force); "
+                                  "give integrator.dt a fixed value or a 'max'", step=sim.step, time=sim.time)
+        return min(limits)
+
+    def total_energy(self, sim) -> float:
+        """Global sum m (|v|^2 / 2 + U) over owned particles (``Allreduce``)."""
+        f = self.owned(sim)
+        e = np.array([0.5 * float(np.sum(f["m"] * np.sum(f["v"] * f["v"], axis=1)))
+                      + (float(np.sum(f["m"] * f["U"])) if "U" in f else 0.0)])
+        self.comm.Allreduce(self.MPI.IN_PLACE, e, op=self.MPI.SUM)
+        return float(e[0])
+
+    def check_finite(self, sim) -> None:
+        """The blow-up guard on every rank's owned particles; one failure stops all ranks with the same
+        error, naming the particle by its global id (the failing particle with the lowest id wins)."""
+        from ..simulation import Simulation
+
+        needs_e = getattr(sim.scenario.run, "max_energy_drift", None) is not None and sim._E0 is not None
+        e = self.total_energy(sim) if needs_e else None
+        view = _Proxy(sim, self.owned(sim), len(self.own), exchange=None, total_energy=lambda *a, **k: e)
+        mine = None
+        try:
+            Simulation.check_finite(view)
+        except SimulationError as exc:
+            gid = None
+            msg = exc.message
+            if exc.particle is not None:
+                gid = int(self.gid[self.own[int(exc.particle)]])
+                msg = re.sub(rf"\bparticle {int(exc.particle)}\b", f"particle {gid}", msg)
+                msg += f" (global particle id {gid}, owned by rank {self.rank})"
+            mine = (-1 if gid is None else gid, msg, exc.quantity)
+        got = [g for g in self.comm.allgather(mine) if g is not None]
+        if got:
+            gid, msg, q = min(got, key=lambda g: g[0])
+            raise SimulationError(msg, step=sim.step, time=sim.time, particle=None if gid < 0 else gid, quantity=q)
+
+    # -- output --------------------------------------------------------------------------------
+    def gather(self, sim, names) -> dict | None:
+        """The full arrays of ``names`` in global-id order on rank 0 (``None`` elsewhere)."""
+        f = sim.fields
+        got = self.comm.gather((self.gid[self.own], {k: f[k][self.own] for k in names}), root=0)
+        if self.rank != 0:
+            return None
+        full = {}
+        for k in names:
+            a = f[k]
+            full[k] = np.empty((self.N,) + a.shape[1:], a.dtype) if (a.ndim and k in self.per_particle) else a
+        for gid, part in got:
+            for k in names:
+                if k in self.per_particle:
+                    full[k][gid] = part[k]
+        return full
+
+    def global_stats(self, sim):
+        """The run statistics over all ranks: the sums of the counters, the slowest rank's times."""
+        st = copy.copy(sim.stats)
+        a = np.array([st.pair_interactions, st.wall_time, st.loop_time], float)
+        s = np.array([a[0]])
+        self.comm.Allreduce(self.MPI.IN_PLACE, s, op=self.MPI.SUM)
+        self.comm.Allreduce(self.MPI.IN_PLACE, a, op=self.MPI.MAX)
+        st.pair_interactions, st.wall_time, st.loop_time = int(s[0]), float(a[1]), float(a[2])
+        return st
+
+    def global_view(self, sim, full):
+        return _Proxy(sim, full, self.N, stats=self.global_stats(sim))
+
+    def finalise(self, sim) -> None:
+        """After the run: rank 0 gets the full state back (fields in global-id order, ``n`` = all particles)."""
+        full = self.gather(sim, self.per_particle)
+        st = self.global_stats(sim)
+        self.halo_summary = self.comm.gather(dict(self.stats), root=0)
+        if self.rank == 0:
+            sim.fields.update(full)
+            sim.n = self.N
+            sim._lists.clear()
+            sim.stats = st
+            for b, pristine in self._walls:
+                for name, v in vars(pristine).items():
+                    setattr(b, name, v)
+            sim.exchange = None
+
+
+class GatheredWriter:
+    """A :class:`~sphframe.output.writer.FrameWriter` on rank 0 fed with gathered frames; every rank
+    calls it (collectively), in the same order, with the same ``frames`` / ``last_step``."""
+
+    def __init__(self, exchange, writer):
+        self.ex, self.writer = exchange, writer
+        state = (list(writer.fields), writer.frames, writer.last_step) if writer is not None else None
+        self.fields, self.frames, self.last_step = exchange.comm.bcast(state, root=0)
+
+    def _on_root(self, fn):
+        err = None
+        if self.ex.rank == 0:
+            try:
+                fn()
+            except BaseException as exc:  # reported on every rank, raised on rank 0 as it is
+                err = exc
+        msg = self.ex.comm.bcast(None if err is None else f"{type(err).__name__}: {err}", root=0)
+        if err is not None:
+            raise err
+        if msg is not None:
+            from ..output.writer import OutputError
+
+            raise OutputError(f"rank 0 could not write the output ({msg})")
+
+    def write_frame(self, sim) -> None:
+        full = self.ex.gather(sim, self.fields)
+        self._on_root(lambda: self.writer.write_frame(_Proxy(sim, full, self.ex.N)))
+        self.frames += 1
+        self.last_step = sim.step
+
+    def finish(self, sim, status: str) -> None:
+        view = self.ex.global_view(sim, None)
+        self._on_root(lambda: self.writer.finish(view, status))
+
+    def close(self, status=None):
+        if self.writer is not None:
+            self.writer.close(status)
