@@ -364,6 +364,22 @@ class Exchange:
         st.pair_interactions, st.wall_time, st.loop_time = int(s[0]), float(a[1]), float(a[2])
         return st
 
+    def parallel_attrs(self) -> dict:
+        """The run's parallel statistics as file attributes (``mpi_*``; collective): ranks, migrations,
+        rebalances, halo exchanges, messages and bytes (sums over ranks), halo time (slowest rank),
+        ghosts and owned particles (largest over ranks)."""
+        s = self.stats
+        a = np.array([s["halo_messages"], s["halo_bytes"], s["migrations"], s["rebalances"]], float)
+        m = np.array([s["halo_time_s"], s["migration_time_s"], s["ghosts"], len(self.own)], float)
+        self.comm.Allreduce(self.MPI.IN_PLACE, a, op=self.MPI.SUM)
+        self.comm.Allreduce(self.MPI.IN_PLACE, m, op=self.MPI.MAX)
+        return {"mpi_ranks": self.size, "mpi_decomposition": f"slabs along axis {self.decomp.axis}",
+                "mpi_halo_width": self.width, "mpi_halo_exchanges": s["halo_exchanges"],
+                "mpi_halo_messages": int(a[0]), "mpi_halo_bytes": float(a[1]),
+                "mpi_migrations": s["migrations"], "mpi_rebalances": s["rebalances"],
+                "mpi_halo_time_s": round(float(m[0]), 6), "mpi_migration_time_s": round(float(m[1]), 6),
+                "mpi_max_ghosts": int(m[2]), "mpi_max_owned": int(m[3])}
+
     def global_view(self, sim, full):
         return _Proxy(sim, full, self.N, stats=self.global_stats(sim))
 
@@ -415,7 +431,16 @@ class GatheredWriter:
 
     def finish(self, sim, status: str) -> None:
         view = self.ex.global_view(sim, None)
-        self._on_root(lambda: self.writer.finish(view, status))
+        attrs = self.ex.parallel_attrs()
+
+        def done():
+            from ..output.writer import set_attrs
+
+            if self.writer.ds is not None and self.writer.broken is None:
+                self.writer._guard(set_attrs, self.writer.ds, attrs)
+            self.writer.finish(view, status)
+
+        self._on_root(done)
 
     def close(self, status=None):
         if self.writer is not None:
