@@ -1,0 +1,82 @@
+"""Helpers of the MPI tests (tests/mpi): run ``python -m sphframe`` serially and under ``mpiexec -n N`` (oversubscribed)."""
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+SCENARIOS = ROOT / "scenarios"
+
+def mpiexec() -> str:
+    """The mpiexec beside this Python (the mpich wheel's), else the one on PATH."""
+    here = pathlib.Path(sys.executable).parent / "mpiexec"
+    exe = str(here) if here.exists() else shutil.which("mpiexec")
+    if exe is None:
+        pytest.fail("mpi4py is installed but no mpiexec was found (pip install mpich)")
+    return exe
+
+
+def oversubscribe_flags(exe) -> list[str]:
+    """Flags that let N ranks share fewer cores: Open MPI refuses without --oversubscribe; MPICH's Hydra
+    needs none."""
+    out = subprocess.run([exe, "--version"], capture_output=True, text=True).stdout
+    return ["--oversubscribe"] if "Open MPI" in out or "OpenRTE" in out else []
+
+
+def env():
+    e = dict(os.environ)
+    e["NUMBA_NUM_THREADS"] = "1"
+    e.setdefault("SPHFRAME_CACHE_DIR", str(ROOT / ".sphframe_cache"))
+    return e
+
+
+def sphframe_cmd(ranks: int, *args) -> list[str]:
+    cmd = [sys.executable, "-m", "sphframe", *map(str, args)]
+    if ranks > 1:
+        exe = mpiexec()
+        cmd = [exe, *oversubscribe_flags(exe), "-n", str(ranks), *cmd]
+    return cmd
+
+
+def run(ranks: int, *args, timeout=240, check=True):
+    """``sphframe ARGS`` on ``ranks`` ranks (1: no mpiexec); the CompletedProcess."""
+    p = subprocess.run(sphframe_cmd(ranks, *args), capture_output=True, text=True, env=env(), timeout=timeout)
+    if check and p.returncode != 0:
+        pytest.fail(f"sphframe {' '.join(map(str, args))} on {ranks} rank(s) exited {p.returncode}:\n"
+                    f"{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+    return p
+
+
+def frames(path):
+    """Every variable of a run file as numpy arrays, and its attributes."""
+    import netCDF4
+
+    with netCDF4.Dataset(path) as ds:
+        data = {k: np.asarray(ds[k][:]) for k in ds.variables}
+        attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
+    return data, attrs
+
+
+def assert_same_run(a, b, rtol=1e-10):
+    """Every float variable of two run files agrees to ``rtol`` relative to its largest magnitude."""
+    da, _ = frames(a)
+    db, _ = frames(b)
+    assert sorted(da) == sorted(db)
+    for k in da:
+        x, y = da[k], db[k]
+        assert x.shape == y.shape, (k, x.shape, y.shape)
+        if x.dtype.kind == "f":
+            scale = max(float(np.nanmax(np.abs(x))) if x.size else 0.0, 1e-300)
+            err = float(np.nanmax(np.abs(x - y))) if x.size else 0.0
+            assert err <= rtol * scale, f"{k}: max difference {err:.3g} > {rtol:g} x {scale:.3g}"
+        else:
+            np.testing.assert_array_equal(x, y, err_msg=k)
+
+
+#: 100 steps, a frame every 25 steps
+STEPS = ["--max-steps", "100", "--set", "output.every=null", "--set", "output.every_steps=25", "-q"]

@@ -1,0 +1,160 @@
+"""One run on 2 (CI) and 3 or 4 (slow) MPI ranks against the serial run: trajectories, conservation,
+restart on another rank count, a rank killed, the guard.
+
+The parallel run keeps each rank's particles and ghosts in global-id order, so every particle sums its
+neighbours in the serial order: the runs agree bit for bit (the tests allow the issue's 1e-10).
+"""
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mpi4py", reason="the MPI tests need mpi4py and an MPI (pip install -e '.[test]' brings both)")
+
+from mpitools import HERE, SCENARIOS, STEPS, assert_same_run, env, frames, run, sphframe_cmd  # noqa: E402
+
+DROP = ["--set", "particles.0.initial_condition.n_per_side=14", "--set", "particles.0.initial_condition.side=9.75"]
+
+
+@pytest.fixture(scope="module")
+def mpi_tg(tg_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("mpi2") / "tg2.nc"
+    run(2, "run", tg_file, "-o", out, *STEPS)
+    return out
+
+
+def test_taylor_green_two_ranks_matches_serial(serial_tg, mpi_tg):
+    assert_same_run(serial_tg, mpi_tg)
+    _, attrs = frames(mpi_tg)
+    assert attrs["mpi_ranks"] == 2 and attrs["status"] == "complete"
+    assert attrs["mpi_halo_messages"] > 0
+
+
+def test_conservation_across_migrations(serial_tg, mpi_tg):
+    d, attrs = frames(mpi_tg)
+    s, _ = frames(serial_tg)
+    assert attrs["mpi_migrations"] >= 2  # particles changed rank during the run
+    n = s["x"].shape[1]
+    assert d["x"].shape == (5, n, 2) and np.array_equal(d["particle"], np.arange(n))
+    assert np.all(np.isfinite(d["x"])) and np.all(d["frame_complete"] == 1)
+    mass = d["m"].sum(axis=-1) if d["m"].ndim == 2 else np.full(5, d["m"].sum())
+    np.testing.assert_allclose(mass, s["m"].sum(), rtol=1e-14)
+    m = d["m"] if d["m"].ndim == 2 else d["m"][None, :]
+    p = (m[..., None] * d["v"]).sum(axis=1)  # periodic Taylor-Green: total momentum stays zero
+    scale = (m[..., None] * np.abs(d["v"])).sum(axis=1).max()
+    assert np.abs(p).max() < 1e-12 * scale
+    e = 0.5 * (m * (d["v"] ** 2).sum(axis=-1)).sum(axis=1)
+    es = 0.5 * ((s["m"] if s["m"].ndim == 2 else s["m"][None, :]) * (s["v"] ** 2).sum(axis=-1)).sum(axis=1)
+    np.testing.assert_allclose(e, es, rtol=1e-12)
+    assert e[-1] < e[0]  # viscous decay, not a frozen copy
+
+
+@pytest.mark.parametrize("ranks", [2, pytest.param(3, marks=pytest.mark.slow), pytest.param(4, marks=pytest.mark.slow)])
+def test_drop_formation_matches_serial(ranks, tmp_path):
+    """Two cut-offs (kernel support 3 and the vdW cohesion range 6) and an energy equation."""
+    a, b = tmp_path / "d1.nc", tmp_path / "d2.nc"
+    run(1, "run", SCENARIOS / "drop_formation.yaml", "-o", a, *STEPS, *DROP)
+    run(ranks, "run", SCENARIOS / "drop_formation.yaml", "-o", b, *STEPS, *DROP)
+    assert_same_run(a, b)
+    d, attrs = frames(b)
+    assert attrs["mpi_halo_width"] >= 6.0  # the cohesion range, not only the kernel's
+    assert np.ptp(d["U"][-1]) > 0
+
+
+def test_poiseuille_walls_matches_serial(tmp_path):
+    """No-slip walls split across ranks (the slabs are cut along y, across the walls)."""
+    a, b = tmp_path / "p1.nc", tmp_path / "p2.nc"
+    run(1, "run", SCENARIOS / "poiseuille_2d.yaml", "-o", a, *STEPS)
+    run(2, "run", SCENARIOS / "poiseuille_2d.yaml", "-o", b, *STEPS)
+    assert_same_run(a, b)
+    d, attrs = frames(b)
+    assert attrs["mpi_decomposition"] == "slabs along axis 1"
+    assert np.abs(d["v"][-1, :, 0]).max() > 0  # the body force has started the flow
+
+
+def test_3d_periodic_axis_matches_serial(tmp_path):
+    a, b = tmp_path / "r1.nc", tmp_path / "r2.nc"
+    run(1, "run", HERE / "rotating_column_3d.yaml", "-o", a, *STEPS)
+    run(2, "run", HERE / "rotating_column_3d.yaml", "-o", b, *STEPS)
+    assert_same_run(a, b)
+    _, attrs = frames(b)
+    assert attrs["mpi_decomposition"] == "slabs along axis 2" and attrs["mpi_migrations"] >= 1
+
+
+@pytest.mark.parametrize("first,second", [(1, 2), pytest.param(2, 3, marks=pytest.mark.slow)])
+def test_restart_on_another_rank_count(first, second, tg_file, serial_tg, tmp_path):
+    out = tmp_path / "tg.nc"
+    half = [a if a != "100" else "50" for a in STEPS]
+    run(first, "run", tg_file, "-o", out, *half)
+    assert frames(out)[0]["x"].shape[0] == 3
+    run(second, "run", tg_file, "--restart", out, *half)
+    assert_same_run(serial_tg, out)
+
+
+def test_guard_stops_every_rank_naming_the_global_id(tg_file, tmp_path):
+    bad = ["--set", "integrator.dt.fixed=0.02", "--max-steps", "200", "-q"]
+    p1 = run(1, "run", tg_file, "-o", tmp_path / "g1.nc", *bad, check=False)
+    p2 = run(2, "run", tg_file, "-o", tmp_path / "g2.nc", *bad, check=False, timeout=120)
+    assert p1.returncode == 3 and p2.returncode == 3, (p1.stderr[-2000:], p2.stderr[-2000:])
+    line1 = [s for s in p1.stderr.splitlines() if s.startswith("error: the run failed at")]
+    line2 = [s for s in p2.stderr.splitlines() if s.startswith("error: the run failed at")]
+    assert len(line1) == 1 and len(line2) == 1, p2.stderr  # one voice, not one per rank
+    assert "global particle id" in line2[0]
+    assert line2[0].split(" (global particle id")[0] == line1[0]  # same step, check, particle
+    _, attrs = frames(tmp_path / "g2.nc")
+    assert attrs["status"].startswith("failed")
+
+
+def _rank_pid(parent, rank, deadline):
+    import psutil
+
+    while time.time() < deadline:
+        for c in psutil.Process(parent).children(recursive=True):
+            try:
+                if "sphframe" in " ".join(c.cmdline()) and c.environ().get("PMI_RANK",
+                                                                            c.environ().get("OMPI_COMM_WORLD_RANK")) == str(rank):
+                    return c.pid
+            except (psutil.NoSuchProcess, psutil.AccessDenied):
+                continue
+        time.sleep(0.2)
+    return None
+
+
+def _complete_frames(path):
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(path) as ds:
+            return int(np.sum(np.asarray(ds["frame_complete"][:]) == 1))
+    except (OSError, IndexError, KeyError):
+        return 0
+
+
+def test_killed_rank_ends_the_run_without_a_hang(tg_file, tmp_path):
+    out = tmp_path / "k.nc"
+    cmd = sphframe_cmd(2, "run", tg_file, "-o", out, "--max-steps", "1000000", "--set", "run.end_time=1000",
+                       "--set", "output.every=null", "--set", "output.every_steps=5", "-q")
+    e = env()
+    e["HDF5_USE_FILE_LOCKING"] = "FALSE"
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e)
+    try:
+        deadline = time.time() + 120
+        pid = _rank_pid(p.pid, 1, deadline)
+        assert pid is not None, "rank 1 not found"
+        while _complete_frames(out) < 3 and time.time() < deadline and p.poll() is None:
+            time.sleep(0.3)
+        assert p.poll() is None, p.communicate()
+        os.kill(pid, signal.SIGKILL)
+        o, err = p.communicate(timeout=60)  # no hang: mpiexec ends the job
+        err = o + err  # MPICH's Hydra reports on stdout
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode != 0
+    assert "signal 9" in err.lower() or "killed" in err.lower(), err[-2000:]  # the launcher names the signal
+    d, _ = frames(out)
+    good = d["frame_complete"] == 1
+    assert good.sum() >= 3 and np.all(np.isfinite(d["x"][good]))
