@@ -1,6 +1,6 @@
 """Fixtures of the MPI tests (every test module skips itself without mpi4py; the test extra installs it)."""
 import pytest
-from mpitools import SCENARIOS, STEPS, run
+from mpitools import SCENARIOS, serial
 
 
 @pytest.fixture(scope="session")
@@ -15,5 +15,5 @@ def tg_file(tmp_path_factory):
 @pytest.fixture(scope="session")
 def serial_tg(tg_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("serial") / "tg1.nc"
-    run(1, "run", tg_file, "-o", out, *STEPS)
+    serial(tg_file, out)
     return out

@@ -78,5 +78,21 @@ def assert_same_run(a, b, rtol=1e-10):
             np.testing.assert_array_equal(x, y, err_msg=k)
 
 
-#: 100 steps, a frame every 25 steps
-STEPS = ["--max-steps", "100", "--set", "output.every=null", "--set", "output.every_steps=25", "-q"]
+#: a frame every 25 steps
+FRAMES = ["output.every=null", "output.every_steps=25"]
+
+
+def cli(max_steps=100, sets=()):
+    """The command-line options of a run of ``max_steps`` steps with a frame every 25 (and ``sets``)."""
+    out = ["--max-steps", str(max_steps), "-q"]
+    for s in [*FRAMES, *sets]:
+        out += ["--set", s]
+    return out
+
+
+def serial(path, out, max_steps=100, sets=(), restart=None):
+    """The serial run in this process (no interpreter start-up; what ``sphframe run`` does)."""
+    from sphframe.runner import run_scenario
+
+    return run_scenario(str(path), output=str(out), overrides=[*FRAMES, *sets], max_steps=max_steps,
+                        restart=None if restart is None else str(restart))

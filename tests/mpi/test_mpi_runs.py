@@ -14,15 +14,15 @@ import pytest
 
 pytest.importorskip("mpi4py", reason="the MPI tests need mpi4py and an MPI (pip install -e '.[test]' brings both)")
 
-from mpitools import HERE, SCENARIOS, STEPS, assert_same_run, env, frames, run, sphframe_cmd  # noqa: E402
+from mpitools import HERE, SCENARIOS, assert_same_run, cli, env, frames, run, serial, sphframe_cmd  # noqa: E402
 
-DROP = ["--set", "particles.0.initial_condition.n_per_side=14", "--set", "particles.0.initial_condition.side=9.75"]
+DROP = ["particles.0.initial_condition.n_per_side=14", "particles.0.initial_condition.side=9.75"]
 
 
 @pytest.fixture(scope="module")
 def mpi_tg(tg_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("mpi2") / "tg2.nc"
-    run(2, "run", tg_file, "-o", out, *STEPS)
+    run(2, "run", tg_file, "-o", out, *cli())
     return out
 
 
@@ -56,8 +56,8 @@ def test_conservation_across_migrations(serial_tg, mpi_tg):
 def test_drop_formation_matches_serial(ranks, tmp_path):
     """Two cut-offs (kernel support 3 and the vdW cohesion range 6) and an energy equation."""
     a, b = tmp_path / "d1.nc", tmp_path / "d2.nc"
-    run(1, "run", SCENARIOS / "drop_formation.yaml", "-o", a, *STEPS, *DROP)
-    run(ranks, "run", SCENARIOS / "drop_formation.yaml", "-o", b, *STEPS, *DROP)
+    serial(SCENARIOS / "drop_formation.yaml", a, sets=DROP)
+    run(ranks, "run", SCENARIOS / "drop_formation.yaml", "-o", b, *cli(sets=DROP))
     assert_same_run(a, b)
     d, attrs = frames(b)
     assert attrs["mpi_halo_width"] >= 6.0  # the cohesion range, not only the kernel's
@@ -67,8 +67,8 @@ def test_drop_formation_matches_serial(ranks, tmp_path):
 def test_poiseuille_walls_matches_serial(tmp_path):
     """No-slip walls split across ranks (the slabs are cut along y, across the walls)."""
     a, b = tmp_path / "p1.nc", tmp_path / "p2.nc"
-    run(1, "run", SCENARIOS / "poiseuille_2d.yaml", "-o", a, *STEPS)
-    run(2, "run", SCENARIOS / "poiseuille_2d.yaml", "-o", b, *STEPS)
+    serial(SCENARIOS / "poiseuille_2d.yaml", a)
+    run(2, "run", SCENARIOS / "poiseuille_2d.yaml", "-o", b, *cli())
     assert_same_run(a, b)
     d, attrs = frames(b)
     assert attrs["mpi_decomposition"] == "slabs along axis 1"
@@ -77,8 +77,8 @@ def test_poiseuille_walls_matches_serial(tmp_path):
 
 def test_3d_periodic_axis_matches_serial(tmp_path):
     a, b = tmp_path / "r1.nc", tmp_path / "r2.nc"
-    run(1, "run", HERE / "rotating_column_3d.yaml", "-o", a, *STEPS)
-    run(2, "run", HERE / "rotating_column_3d.yaml", "-o", b, *STEPS)
+    serial(HERE / "rotating_column_3d.yaml", a)
+    run(2, "run", HERE / "rotating_column_3d.yaml", "-o", b, *cli())
     assert_same_run(a, b)
     _, attrs = frames(b)
     assert attrs["mpi_decomposition"] == "slabs along axis 2" and attrs["mpi_migrations"] >= 1
@@ -87,21 +87,26 @@ def test_3d_periodic_axis_matches_serial(tmp_path):
 @pytest.mark.parametrize("first,second", [(1, 2), pytest.param(2, 3, marks=pytest.mark.slow)])
 def test_restart_on_another_rank_count(first, second, tg_file, serial_tg, tmp_path):
     out = tmp_path / "tg.nc"
-    half = [a if a != "100" else "50" for a in STEPS]
-    run(first, "run", tg_file, "-o", out, *half)
+    if first == 1:
+        serial(tg_file, out, max_steps=50)
+    else:
+        run(first, "run", tg_file, "-o", out, *cli(50))
     assert frames(out)[0]["x"].shape[0] == 3
-    run(second, "run", tg_file, "--restart", out, *half)
+    run(second, "run", tg_file, "--restart", out, *cli(50))
     assert_same_run(serial_tg, out)
 
 
 def test_guard_stops_every_rank_naming_the_global_id(tg_file, tmp_path):
-    bad = ["--set", "integrator.dt.fixed=0.02", "--max-steps", "200", "-q"]
-    p1 = run(1, "run", tg_file, "-o", tmp_path / "g1.nc", *bad, check=False)
-    p2 = run(2, "run", tg_file, "-o", tmp_path / "g2.nc", *bad, check=False, timeout=120)
-    assert p1.returncode == 3 and p2.returncode == 3, (p1.stderr[-2000:], p2.stderr[-2000:])
-    line1 = [s for s in p1.stderr.splitlines() if s.startswith("error: the run failed at")]
+    from sphframe.errors import SimulationError
+
+    bad = ["integrator.dt.fixed=0.02"]
+    with pytest.raises(SimulationError) as exc:
+        serial(tg_file, tmp_path / "g1.nc", max_steps=200, sets=bad)
+    line1 = [f"error: the run failed at {exc.value}"]
+    p2 = run(2, "run", tg_file, "-o", tmp_path / "g2.nc", *cli(200, bad), check=False, timeout=120)
+    assert p2.returncode == 3, p2.stderr[-2000:]
     line2 = [s for s in p2.stderr.splitlines() if s.startswith("error: the run failed at")]
-    assert len(line1) == 1 and len(line2) == 1, p2.stderr  # one voice, not one per rank
+    assert len(line2) == 1, p2.stderr  # one voice, not one per rank
     assert "global particle id" in line2[0]
     assert line2[0].split(" (global particle id")[0] == line1[0]  # same step, check, particle
     _, attrs = frames(tmp_path / "g2.nc")
@@ -135,8 +140,7 @@ def _complete_frames(path):
 
 def test_killed_rank_ends_the_run_without_a_hang(tg_file, tmp_path):
     out = tmp_path / "k.nc"
-    cmd = sphframe_cmd(2, "run", tg_file, "-o", out, "--max-steps", "1000000", "--set", "run.end_time=1000",
-                       "--set", "output.every=null", "--set", "output.every_steps=5", "-q")
+    cmd = sphframe_cmd(2, "run", tg_file, "-o", out, *cli(10 ** 6, ["run.end_time=1000", "output.every_steps=5"]))
     e = env()
     e["HDF5_USE_FILE_LOCKING"] = "FALSE"
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e)
