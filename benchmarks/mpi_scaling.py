@@ -18,6 +18,7 @@ per rank, bytes and messages per step (the numbers docs/scaling.md projects from
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import shutil
 import sys
@@ -56,13 +57,73 @@ def one(n_side, ranks, steps, tmp):
             "load": load, **a}
 
 
+#: the network model of the projection (stated in docs/scaling.md): latency (s) and bandwidth (B/s)
+#: between nodes (a 100 Gb/s InfiniBand-class fabric) and inside a node (shared memory)
+NET = {"inter": (1.5e-6, 12.5e9), "intra": (0.4e-6, 8e9)}
+#: one core's cost of a particle-step, unloaded (docs/performance.md: 2D 0.50-0.575 us, 3D 2.6-2.8 us)
+T_P = {2: 0.55e-6, 3: 2.7e-6}
+
+
+def project(res, dim=3, ranks=64 * 64, per_node=64):
+    """Per-step time on ``ranks`` ranks from the measured bytes per ghost and messages per exchange,
+    for slabs (the implemented decomposition) and, for comparison, cubes (recursive bisection)."""
+    two = [x for x in res["runs"] if x["ranks"] == 2]
+    x = max(two, key=lambda x: x["n_particles"])
+    exchanges = x["mpi_halo_exchanges"] / x["steps"]  # halo exchanges per step (one per pair loop here)
+    bytes_per_ghost = x["mpi_halo_bytes"] / x["steps"] / exchanges / (2 * x["mpi_max_ghosts"])
+    # 3D: x and v have 3 components where 2D has 2 (the scalars stay): 8 doubles for the 2D 6
+    doubles = bytes_per_ghost / 8
+    b3 = 8 * (doubles + 2) if dim == 3 else bytes_per_ghost
+    mig = max(x["mpi_migrations"] / x["steps"], 0.1)  # migrations per step (at least one per 10 steps)
+    W = 3.0 * 1.25  # halo width in particle spacings: support 3h (h = dx) x (1 + 0.25 skin)
+    rows = []
+    cases = [(1e7, P, ("slabs",)) for P in (8, 16, 32, 64)] + [(1e7, ranks, None), (5e4 * ranks, ranks, None)]
+    for N, ranks, only in cases:
+        side = N ** (1 / 3)
+        own = N / ranks
+        # slabs: 2 W side^2 ghosts, messages to every rank within W on each side
+        thick = side / ranks
+        slab_ghosts = min(2 * W * side ** 2, N - own)
+        slab_msgs = 2 * math.ceil(W / thick) if thick > 0 else ranks
+        a = own ** (1 / 3)
+        cube_ghosts = ((a + 2 * W) ** 3 - a ** 3)
+        cube_msgs = 26
+        for name, g, m, ok in (("slabs", slab_ghosts, slab_msgs, thick >= 1.0), ("cubes (RCB)", cube_ghosts, cube_msgs, True)):
+            if only and name not in only:
+                continue
+            lat, bw = NET["inter"] if ranks > per_node else NET["intra"]
+            t_halo = exchanges * (m * lat + g * b3 / bw)
+            t_comp = (own + g) * T_P[dim]  # the loops also run over the ghosts
+            t_red = 2 * math.log2(ranks) * lat + ranks * 8 / bw  # dt allreduce, guard allgather
+            t_red += mig * ranks * lat  # the migration's alltoall: one message slot per rank
+            t_ideal = own * T_P[dim]
+            eff = t_ideal / (t_comp + t_halo + t_red)
+            rows.append([f"{N:.3g}", ranks, name, f"{own:.3g}", f"{g:.3g}", f"{g / own:.2f}", m,
+                         f"{1e3 * t_comp:.3g}", f"{1e3 * t_halo:.3g}", f"{1e3 * t_red:.3g}",
+                         f"{100 * eff:.0f} %" + ("" if ok else " (slab thinner than one particle layer: impossible)")])
+    head = ["N", "ranks", "decomposition", "owned/rank", "ghosts/rank", "ghosts/owned", "messages/exchange",
+            "compute ms/step", "halo ms/step", "reductions + migration ms/step", "parallel efficiency"]
+    return (f"Measured: {bytes_per_ghost:.0f} B per ghost per exchange (2D Taylor-Green; {b3:.0f} B in 3D), "
+            f"{exchanges:g} exchange(s) per step, {mig:.2f} migrations per step (alltoall).\n\n" + md_table(head, rows))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="158/112 per side instead of 316/224")
     ap.add_argument("--name", default="mpi_scaling")
+    ap.add_argument("--project", action="store_true", help="only print the 64 x 64 projection from "
+                    "benchmarks/results/NAME.json")
     args = ap.parse_args(argv)
+    if args.project:
+        import json
+
+        from _common import RESULTS
+
+        with open(RESULTS / f"{args.name}.json") as fh:
+            print(project(json.load(fh)))
+        return
     big, half = (158, 112) if args.quick else (316, 224)
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -106,6 +167,7 @@ def main(argv=None):
                         "messages/step", "halo ms/step", "step ms", "migrations"], rows))
     md.append(f"\nCommand: `python benchmarks/mpi_scaling.py --steps {args.steps} --repeats {args.repeats}"
               f"{' --quick' if args.quick else ''}`; NUMBA_NUM_THREADS=1 per rank, MPICH from the mpich wheel.\n")
+    md.append("\n## Projection to 64 nodes x 64 cores (3D, model of docs/scaling.md)\n\n" + project(data))
     write_results(args.name, data, "\n".join(md))
 
 
