@@ -1,9 +1,9 @@
 """One simulation on many MPI ranks (``mpiexec -n N sphframe run ...``), through mpi4py.
 
 Nothing here is imported, and mpi4py is never imported, by a serial run: :func:`world` looks at the
-environment an MPI launcher sets (``PMI_SIZE`` for MPICH/Hydra and Intel MPI, ``OMPI_COMM_WORLD_SIZE``
-for Open MPI, ``PMIX_SIZE``/``SLURM_NTASKS`` under PMIx/srun) and only when that says more than one
-process does it import mpi4py.  With one rank, or without mpi4py, sphframe runs exactly as before.
+environment an MPI launcher sets (``PMI_SIZE`` for MPICH's Hydra, Intel MPI and srun with PMI-2,
+``OMPI_COMM_WORLD_SIZE`` for Open MPI, ``MPI_LOCALNRANKS`` for Hydra) and only when that says more
+than one process does it import mpi4py.  With one rank, or without mpi4py, sphframe runs exactly as before.
 
 Modules:
 
@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 
 #: environment variables that MPI launchers set to the number of processes of the job
-SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS")
+SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "MPI_LOCALNRANKS")
 
 _WORLD = False  # not looked up yet
 
