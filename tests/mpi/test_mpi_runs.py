@@ -162,3 +162,25 @@ def test_killed_rank_ends_the_run_without_a_hang(tg_file, tmp_path):
     d, _ = frames(out)
     good = d["frame_complete"] == 1
     assert good.sum() >= 3 and np.all(np.isfinite(d["x"][good]))
+
+
+def test_global_host_operation_is_refused_clearly(tmp_path):
+    """The thermostat rescales by the mean temperature of all particles after each step: not supported
+    on several ranks, refused as a scenario mistake (exit 2, one paragraph naming it), no file written."""
+    text = (SCENARIOS / "drop_formation.yaml").read_text()
+    scen = tmp_path / "thermo.yaml"
+    scen.write_text(text.replace("terms:\n", "terms:\n  - {name: thermostat, temperature: 0.2}\n", 1))
+    p = run(2, "run", scen, "-o", tmp_path / "t.nc", *cli(5, DROP), check=False, timeout=120)
+    assert p.returncode == 2, p.stderr[-2000:]
+    assert "'thermostat'" in p.stderr and "terms" in p.stderr and "Traceback" not in p.stderr
+    assert p.stderr.count("'thermostat'") == 1  # rank 0 alone speaks
+    assert not (tmp_path / "t.nc").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ranks", [3, 4])
+def test_taylor_green_more_ranks_matches_serial(ranks, tg_file, serial_tg, tmp_path):
+    out = tmp_path / f"tg{ranks}.nc"
+    run(ranks, "run", tg_file, "-o", out, *cli())
+    assert_same_run(serial_tg, out)
+    assert frames(out)[1]["mpi_migrations"] >= 1
