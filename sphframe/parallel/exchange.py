@@ -244,11 +244,13 @@ class Exchange:
         t0 = _time.perf_counter()
         f = sim.fields
         xo = f["x"][self.own]
-        counts = np.array(self.comm.allgather(len(self.own)))
+        new_owner = self.decomp.owner(xo)
+        counts = np.bincount(new_owner, minlength=self.size).astype(np.int64)
+        self.comm.Allreduce(self.MPI.IN_PLACE, counts, op=self.MPI.SUM)  # what each rank would own now
         if counts.max() > (1.0 + self.REBALANCE) * counts.mean():
             self.decomp.fit_histogram(self.comm, xo)
             self.stats["rebalances"] += 1
-        new_owner = self.decomp.owner(xo)
+            new_owner = self.decomp.owner(xo)
         out = []
         for q in range(self.size):
             sel = (new_owner == q) | self.decomp.near(xo, q, self.width)

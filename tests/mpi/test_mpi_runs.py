@@ -184,3 +184,17 @@ def test_taylor_green_more_ranks_matches_serial(ranks, tg_file, serial_tg, tmp_p
     run(ranks, "run", tg_file, "-o", out, *cli())
     assert_same_run(serial_tg, out)
     assert frames(out)[1]["mpi_migrations"] >= 1
+
+
+def test_load_balance_follows_a_moving_block(tmp_path):
+    """The block drifts out of rank 0's slab: the imbalance passes 10 %, the slabs are refitted, and the
+    run is still the serial one, with every particle kept."""
+    a, b = tmp_path / "b1.nc", tmp_path / "b2.nc"
+    serial(HERE / "moving_block_2d.yaml", a, max_steps=150)
+    run(2, "run", HERE / "moving_block_2d.yaml", "-o", b, *cli(150))
+    assert_same_run(a, b)
+    d, attrs = frames(b)
+    assert attrs["mpi_rebalances"] >= 1 and attrs["mpi_migrations"] >= attrs["mpi_rebalances"]
+    # at the last migration every rank owned at most 10 % over the mean (without rebalancing: 0.65 N by the end)
+    assert attrs["mpi_max_owned"] <= 1.1 * d["x"].shape[1] / 2
+    assert np.all(np.isfinite(d["x"])) and d["x"][-1, :, 0].mean() > d["x"][0, :, 0].mean() + 0.1
