@@ -15,7 +15,7 @@ import os
 import sys
 import traceback
 
-from ..errors import ScenarioError, SimulationError, SphframeError
+from ..errors import ScenarioError, SphframeError
 
 
 def _refuse_unsupported(sim) -> None:
@@ -40,76 +40,101 @@ def _on_root(comm, fn):
     return res
 
 
+def _target(path, resolved, scenario, output, restart, allow_changes, state):
+    """Rank 0: the output path, its lock (kept in ``state``), the restart's frame and history line."""
+    from .. import runner
+    from ..output.lock import OutputLock, describe_holder, holder_if_locked
+
+    out, where, append = runner._output_target(path, resolved, scenario, output, restart)
+    state["lock"] = OutputLock(out, where=where).acquire()
+    info = history = finished = None
+    if restart is not None and not append:
+        h = holder_if_locked(restart)
+        if h is not None:
+            raise ScenarioError(f"the restart file '{restart}' is still being written ({describe_holder(h)}); "
+                                f"wait for that run to end or stop it first", path="--restart")
+    if restart is not None:
+        info, history, finished = runner._restart_info(restart, scenario, out, append, allow_changes)
+    if state["lock"].stale:
+        print(f"warning: took over a stale lock of '{out}' left by a run that ended "
+              f"({describe_holder(state['lock'].stale)})", file=sys.stderr)
+    return out, where, append, info, history, finished
+
+
+def _start(comm, sim, target, restart, overwrite, threads):
+    """Every rank: the output-exists check (rank 0), threads, the restored or evaluated full state;
+    rank 0's writer (``None`` elsewhere)."""
+    from .. import runner
+
+    out, where, append, info, history, _ = target
+
+    def exists():
+        if not append and os.path.exists(out) and not overwrite:
+            raise ScenarioError(f"the output file '{out}' already exists; sphframe never overwrites a file "
+                                f"unasked. Give --overwrite to replace it, --restart {out} to continue it, or "
+                                f"another -o", path=where)
+
+    _on_root(comm, exists)
+    if threads is not None:
+        sim.scenario.run.threads = threads
+    else:
+        runner.set_threads(sim.scenario.run.threads, path="run.threads")
+    frame = None
+    if restart is not None:
+        from ..output.restart import restore
+
+        frame = restore(sim, restart, info.frame)
+    else:
+        sim.initialise()  # on the full set: the guard's references are the serial ones
+
+    def make_writer():
+        if restart is not None and append:
+            return runner.FrameWriter(out, sim, restart_from=restart, frame=frame, history=history)
+        return runner.FrameWriter(out, sim, history=history)
+
+    made = {}
+    _on_root(comm, lambda: made.update(w=make_writer()))
+    return made.get("w")
+
+
+def _abort(comm, exc, writer, sim) -> None:
+    """A failure of this rank alone: close the file (rank 0) as an interrupted run, report, ``MPI_Abort``."""
+    if writer is not None:
+        from ..interrupt import interrupted_cause
+
+        why = interrupted_cause(exc) or exc
+        writer.close(status=f"interrupted at step {sim.step}, t = {sim.time:.6g} "
+                            f"({type(why).__name__}); continue with --restart")
+    print(f"sphframe: rank {comm.rank} of {comm.size} stopped: {type(exc).__name__}: {exc}; aborting all ranks",
+          file=sys.__stderr__)
+    traceback.print_exc(file=sys.__stderr__)
+    sys.__stderr__.flush()
+    comm.Abort(130 if isinstance(exc, KeyboardInterrupt) else 1)
+
+
 def run_scenario(comm, path, output=None, overrides=(), max_steps=None, threads=None, progress=None,
                  restart=None, overwrite=False, allow_changes=False):
     """:func:`sphframe.runner.run_scenario` on the ranks of ``comm`` (the same arguments and result)."""
     from .. import runner
-    from ..output.lock import OutputLock, describe_holder, holder_if_locked
     from ..scenario.load import load_scenario
 
-    rank = comm.rank
-    if rank != 0:  # one voice: rank 0 prints (a crash on any rank still goes to the real stderr)
+    if comm.rank != 0:  # one voice: rank 0 prints (a crash on any rank still goes to the real stderr)
         progress = None
         sys.stdout = sys.stderr = open(os.devnull, "w")
     runner.check_threads(threads)
     scenario, resolved = load_scenario(path, overrides)
     state = {"lock": None}
-
-    def target():
-        out, where, append = runner._output_target(path, resolved, scenario, output, restart)
-        state["lock"] = OutputLock(out, where=where).acquire()
-        info = history = finished = None
-        if restart is not None and not append:
-            h = holder_if_locked(restart)
-            if h is not None:
-                raise ScenarioError(f"the restart file '{restart}' is still being written ({describe_holder(h)}); "
-                                    f"wait for that run to end or stop it first", path="--restart")
-        if restart is not None:
-            info, history, finished = runner._restart_info(restart, scenario, out, append, allow_changes)
-        if state["lock"].stale:
-            print(f"warning: took over a stale lock of '{out}' left by a run that ended "
-                  f"({describe_holder(state['lock'].stale)})", file=sys.stderr)
-        return out, where, append, info, history, finished
-
-    writer = None
+    writer = sim = None
     try:
-        out, where, append, info, history, finished = _on_root(comm, target)
-        if finished is not None:
-            return finished
+        target = _on_root(comm, lambda: _target(path, resolved, scenario, output, restart, allow_changes, state))
+        if target[-1] is not None:
+            return target[-1]  # a finished run: nothing to do
         from ..scenario.build import build_simulation
+        from .exchange import Exchange, GatheredWriter
 
         sim = build_simulation(scenario, resolved, source=str(path))
         _refuse_unsupported(sim)
-
-        def exists():
-            if not append and os.path.exists(out) and not overwrite:
-                raise ScenarioError(f"the output file '{out}' already exists; sphframe never overwrites a file "
-                                    f"unasked. Give --overwrite to replace it, --restart {out} to continue it, or "
-                                    f"another -o", path=where)
-
-        _on_root(comm, exists)
-        if threads is not None:
-            sim.scenario.run.threads = threads
-        else:
-            runner.set_threads(sim.scenario.run.threads, path="run.threads")
-        if restart is not None:
-            from ..output.restart import restore
-
-            frame = restore(sim, restart, info.frame)
-        else:
-            frame = None
-            sim.initialise()  # on the full set: the guard's references are the serial ones
-
-        def make_writer():
-            if restart is not None and append:
-                return runner.FrameWriter(out, sim, restart_from=restart, frame=frame, history=history)
-            return runner.FrameWriter(out, sim, history=history)
-
-        made = {}
-        _on_root(comm, lambda: made.update(w=make_writer()))
-        w = made.get("w")
-        from .exchange import Exchange, GatheredWriter
-
+        w = _start(comm, sim, target, restart, overwrite, threads)
         ex = Exchange(comm, sim)
         ex.distribute(sim)
         sim.exchange = ex
@@ -117,23 +142,11 @@ def run_scenario(comm, path, output=None, overrides=(), max_steps=None, threads=
         sim.run(max_steps=max_steps, writer=writer, progress=progress)
         ex.finalise(sim)
         sim.parallel_stats = ex.halo_summary
-        return runner.RunResult(sim, os.path.abspath(out))
-    except (SimulationError, ScenarioError):
-        raise  # raised on every rank alike (collective guard, replicated build, broadcast checks)
+        return runner.RunResult(sim, os.path.abspath(target[0]))
     except SphframeError:
-        raise
+        raise  # raised on every rank alike (collective guard, replicated build, broadcast checks)
     except BaseException as exc:
-        if writer is not None:
-            from ..interrupt import interrupted_cause
-
-            why = interrupted_cause(exc) or exc
-            writer.close(status=f"interrupted at step {sim.step}, t = {sim.time:.6g} "
-                                f"({type(why).__name__}); continue with --restart")
-        print(f"sphframe: rank {rank} of {comm.size} stopped: {type(exc).__name__}: {exc}; aborting all ranks",
-              file=sys.__stderr__)
-        traceback.print_exc(file=sys.__stderr__)
-        sys.__stderr__.flush()
-        comm.Abort(130 if isinstance(exc, KeyboardInterrupt) else 1)
+        _abort(comm, exc, writer, sim)
         raise
     finally:
         if state["lock"] is not None:
