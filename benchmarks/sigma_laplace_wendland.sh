@@ -52,10 +52,20 @@ cap() {  # R end_time [epsilon]: the n = 2 oscillation of disk R's last frame (c
     --set particles.0.initial_condition.path="$RUNS/disk_R$R.nc" --set terms.4.epsilon=$eps \
     --set run.end_time=$end > "$RUNS/wcap_R$R$tag.log" 2>&1
 }
+# the former Lucy set-up's kernels (docs/reproduction.md), everything else as shipped (work: dissipative)
+LUCY=(--set "kernel={name: lucy, h: 3.0}" --set terms.1.smoothing_length=6.0 --set "integrator.dt={cfl: 0.1, force: 0.1}")
+lucy() {  # R end_time cap_end_time: a Lucy-kernel disk drop and its n = 2 oscillation
+  local R=$1 end=$2 cend=$3
+  [ -f "$RUNS/lucy_disk_R$R.nc" ] || $SPH run scenarios/drop_formation.yaml -o "$RUNS/lucy_disk_R$R.nc" -q $(disk_args $R) \
+    "${LUCY[@]}" --set run.end_time=$end --set output.every=0.5 > "$RUNS/lucy_disk_R$R.log" 2>&1
+  [ -f "$RUNS/lucy_cap_R$R.nc" ] || $SPH run scenarios/capillary_oscillation.yaml -o "$RUNS/lucy_cap_R$R.nc" -q "${LUCY[@]}" \
+    --set particles.0.initial_condition.path="$RUNS/lucy_disk_R$R.nc" --set run.end_time=$cend > "$RUNS/lucy_cap_R$R.log" 2>&1
+}
 # frames every 0.5 (every 1 for R >= 42) resolve the breathing (acoustic) mode, period about 2 pi R / (2.405 c) = 0.3 R.
 # R = 12 and 18 start at the spacing 0.7392 (p_in(0) = -0.147: they breathe with amplitude 0.4, many periods are
 # averaged); the larger ones at spacing_for R (amplitude smaller, fewer periods needed).
 laneA() { disk 60 40 1.0 $(spacing_for 60); cap 18 200; }
-laneB() { disk 12 40; disk 18 40; cap 12 150; cap 12 150 0.0; disk 24 50 0.5 $(spacing_for 24); disk 30 50 0.5 $(spacing_for 30); disk 42 50 1.0 $(spacing_for 42); }
+laneB() { disk 12 40; disk 18 40; cap 12 150; cap 12 150 0.0; disk 24 30 0.5 $(spacing_for 24); disk 30 30 0.5 $(spacing_for 30)
+  lucy 12 40 150; disk 42 30 1.0 $(spacing_for 42); }
 for l in ${LANES:-A B}; do lane$l & done
 wait
