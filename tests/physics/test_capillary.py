@@ -103,10 +103,12 @@ run: {end_time: 0.01}
 @pytest.mark.slow
 def test_seed_drop_n2_oscillation_period(tmp_path):
     """Form the seed's drop (t = 300), strain it (s = 0.002) and follow it to t = 400.
-    Measured (2 vCPU AMD EPYC, docs/accuracy.md 'Capillary oscillation'): undamped period 104.8,
-    i.e. sigma = 7.3 from omega0^2 = 6 sigma / (rho R^3) at R = 18.8, rho = 1.83 -- the seed's 7.1
-    and the mean-field 7.2, not the 2.9-3.5 of sphframe's Laplace-law fit (docs/reproduction.md).
-    Asserted: the period within 15 % of the one sigma = 7.1 gives, a damped, real oscillation."""
+    With the former Lucy set-up the undamped period was 104.8 (sigma = 7.3, the seed's 7.1); with the
+    shipped Wendland C2 set-up the n = 2 oscillation gives the model's static surface tension
+    (docs/reproduction.md, "Surface tension": sigma_osc = 3.39 for a disk drop of R = 12, slab sigma
+    3.27 +- 0.04, Laplace slope 3.10-3.19).  Asserted: the period within 15 % of the one the slab's
+    sigma = 3.27 gives (independent measurement, pressure tensor of a planar slab), and clearly off the
+    one the paper's sigma = 7.1 would give; a damped, real oscillation."""
     import xarray as xr
 
     import sphframe.analysis.accessor  # noqa: F401
@@ -121,8 +123,9 @@ def test_seed_drop_n2_oscillation_period(tmp_path):
                        cwd=tmp_path)
     assert r.returncode == 0 and "sigma =" in r.stdout, r.stderr
     res = xr.open_dataset(tmp_path / "cap.nc").sph.capillary()
-    expected = float(exact.capillary_period(2, 7.1, res["rho"], res["R"]))
+    expected = float(exact.capillary_period(2, 3.27, res["rho"], res["R"]))
     assert abs(res["period0"] / expected - 1) < 0.15, res
+    assert res["period0"] > 1.25 * float(exact.capillary_period(2, 7.1, res["rho"], res["R"])), res
     assert res["amplitude"] > 0.02 and res["gamma"] > 0
 
 
