@@ -10,8 +10,8 @@
 #   RUNS=runs bash benchmarks/sigma_laplace_wendland.sh       # two lanes, one numba thread each
 #   LANES="B" bash benchmarks/sigma_laplace_wendland.sh       # one lane
 # A file already in $RUNS is not run again.  Then:
-#   python benchmarks/sigma_laplace_analysis.py $RUNS/disk_R*.nc                         # p_in(t), Laplace, Tolman fits
-#   sphframe surface-tension --method laplace $RUNS/disk_R*.nc --since 16
+#   python benchmarks/sigma_laplace_analysis.py --since 10 $RUNS/disk_R*.nc              # p_in(t), Laplace, Tolman fits
+#   sphframe surface-tension --method laplace $RUNS/disk_R*.nc --since 10
 #   sphframe surface-tension --method oscillation $RUNS/wcap_R12.nc $RUNS/wcap_R18.nc
 set -u
 RUNS=${RUNS:-runs}
