@@ -55,8 +55,9 @@ def sphframe_register_boundaries():
     from .boundaries.free import Free
     from .boundaries.no_slip_wall import NoSlipWall
     from .boundaries.periodic import Periodic
+    from .boundaries.solid_wall import SolidWall
 
-    return [Periodic, Free, NoSlipWall]
+    return [Periodic, Free, NoSlipWall, SolidWall]
 
 
 @hookimpl
@@ -66,8 +67,9 @@ def sphframe_register_initial_conditions():
     from .initial_conditions.sine_temperature import SineTemperature
     from .initial_conditions.taylor_green import TaylorGreenVortex
     from .initial_conditions.hydrostatic import HydrostaticLattice
+    from .initial_conditions.fill import Fill
 
-    return [Lattice, TaylorGreenVortex, FromNetCDF, SineTemperature, HydrostaticLattice]
+    return [Lattice, TaylorGreenVortex, FromNetCDF, SineTemperature, HydrostaticLattice, Fill]
 
 
 @hookimpl

@@ -172,6 +172,9 @@ class BuildContext:
     dp: float | None = None
     #: the scene's equation of state instance (None if it has none)
     eos: Any = None
+    #: the largest neighbour cut-off of the scene's terms and equation of state (long-range parts
+    #: included), known when solid boundaries make their particles; None before
+    cutoff: float | None = None
 
     @property
     def h(self) -> float:

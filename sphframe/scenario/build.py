@@ -39,6 +39,7 @@ from ..plugins import call_validate_hooks
 from ..registry import default_registry
 from ..simulation import CompiledLoop, Simulation
 from .load import describe_validation_error, load_scenario, validate_components
+from ..geometry.checks import check_geometry
 
 #: errors that unusable numbers (huge, tiny, contradictory) raise in a component's own code
 _NUMERIC = (ValueError, TypeError, OverflowError, ZeroDivisionError, FloatingPointError, MemoryError)
@@ -162,8 +163,10 @@ def resolve(plan: Plan) -> Plan:
     if sc.equation_of_state is not None:  # before the particles: an initial condition may invert the EOS
         plan.eos = ctx.eos = _make(plan, "equation_of_state", sc.equation_of_state, "equation_of_state")
     _initial_particles(plan)
-    _solid_particles(plan)
     plan.terms = [_make(plan, "term", t, f"terms[{k}]") for k, t in enumerate(sc.terms)]
+    ctx.cutoff = _scene_cutoff(plan)  # walls are made as deep as the largest cut-off
+    _solid_particles(plan)
+    check_geometry(plan)
     plan.integrator = _make(plan, "integrator", sc.integrator, "integrator")
     ctx.eos = plan.eos
     _operations(plan)
@@ -206,6 +209,21 @@ def _initial_particles(plan: Plan) -> None:
     ctx.dp = float(min(spacings)) if spacings else None
     plan.group_names = [g.group for g in plan.scenario.particles]
     plan.n_ic = len(plan.parts)
+
+
+def _scene_cutoff(plan: Plan) -> float | None:
+    """The largest neighbour cut-off of the equation of state's and the terms' parts (q_max h of each
+    part's smoothing length: a long-range cohesion part counts); None if it cannot be known yet."""
+    kernel, cut = plan.kernel, 0.0
+    for comp in ([plan.eos] if plan.eos is not None else []) + plan.terms:
+        try:
+            for part in comp.parts():
+                c = part.compiled()
+                if c.functions():
+                    cut = max(cut, kernel.q_max * (c.h if c.h is not None else kernel.h))
+        except _NUMERIC:  # reported with its path by _operations
+            continue
+    return cut or None
 
 
 def _solid_particles(plan: Plan) -> None:

@@ -76,7 +76,8 @@ def _wall_sums_for(kernel_cls):
 
 class NoSlipWallParams(BoundaryParams):
     layers: int | None = Field(None, ge=1, le=20, description="layers of wall particles behind each wall face "
-                               "(default: enough to fill the kernel support, ceil(support / spacing))")
+                               "(default: enough to fill the largest neighbour cut-off of the scene, long-range cohesion included, "
+                               "ceil(cutoff / spacing))")
     spacing: float | None = Field(None, gt=0, description="spacing of the wall lattice (default: the initial "
                                   "particle spacing of the initial conditions)", json_schema_extra={"units": "length"})
     velocity: dict[str, list[float]] = Field(
@@ -195,6 +196,7 @@ class NoSlipWall(Boundary):
         if not dp:
             raise ValueError("give the wall 'spacing': the initial conditions define no particle spacing")
         support = context.kernel.support if context.kernel is not None else 3.0 * dp
+        support = max(support, getattr(context, "cutoff", None) or 0.0)  # long-range terms (cohesion) too
         layers = self.params.layers or max(1, math.ceil(support / dp - 1e-9))
         side_v = self._side_velocity(dim)
         coords = []

@@ -67,7 +67,7 @@ class HydrostaticLattice(Lattice):
 
 
 def check_gravity(sim) -> None:
-    """Refuse a scene whose ``hydrostatic_lattice`` gravity differs from the body acceleration of its
+    """Refuse a scene whose ``hydrostatic_lattice`` (or ``fill`` with ``gravity``) gravity differs from the body acceleration of its
     terms (``Term.body_acceleration``, summed): the start would not be at rest."""
     from ...errors import ScenarioError
 
@@ -78,7 +78,8 @@ def check_gravity(sim) -> None:
             g += np.asarray(acc, float)
     for k, part in enumerate(sim.scenario.particles):
         ic = part.initial_condition
-        if not isinstance(ic, dict) or ic.get("name") != HydrostaticLattice.name:
+        if not isinstance(ic, dict) or ic.get("name") not in (HydrostaticLattice.name, "fill") \
+                or ic.get("gravity") is None:  # fill: hydrostatic only with a gravity
             continue
         want = np.zeros(sim.dim)
         want[-1] = -float(ic["gravity"])

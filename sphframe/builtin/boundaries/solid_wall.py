@@ -1,0 +1,366 @@
+"""Solid walls of any shape: dummy particles with normals (Adami, Hu & Adams 2012), fixed or moving."""
+from __future__ import annotations
+
+import math
+from typing import Annotated, ClassVar, Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from ...components.boundary import Axis, Boundary, BoundaryParams
+from ...geometry import lattice as _lat
+from ...geometry.shapes import Shape
+
+# Shepard sums over each wall particle's fluid neighbours (one pass over its rows of the neighbour
+# list), generated per kernel through sphframe.compile.codegen.generated like no_slip_wall's.
+_SUMS_BODY = """@numba.njit(**_JIT)
+def solid_sums(x, box, pmask, start, idx, w0, w1, solid, v, p, rho, c, inv_h, cw, q_max):
+    n = w1 - w0
+    dim = x.shape[1]
+    S = np.zeros(n)
+    sv = np.zeros((n, dim))
+    sr = np.zeros((n, dim))
+    sp = np.zeros(n)
+    srho = np.zeros(n)
+    sc = np.zeros(n)
+    dx = np.empty(dim)
+    for a in range(n):
+        w = w0 + a
+        for k in range(start[w], start[w + 1]):
+            j = idx[k]
+            if solid[j]:
+                continue
+            r2 = 0.0
+            for d in range(dim):
+                e = x[w, d] - x[j, d]
+                if pmask[d]:
+                    e -= box[d] * np.rint(e / box[d])
+                dx[d] = e
+                r2 += e * e
+            q = math.sqrt(r2) * inv_h
+            if q >= q_max:
+                continue
+            W = cw * _kf(q)
+            S[a] += W
+            for d in range(dim):
+                sv[a, d] += W * v[j, d]
+                sr[a, d] += W * rho[j] * dx[d]
+            sp[a] += W * p[j]
+            srho[a] += W * rho[j]
+            sc[a] += W * c[j]
+    return S, sv, sr, sp, srho, sc
+"""
+_sums_cache: dict = {}
+
+
+def _solid_sums_for(kernel_cls):
+    fn = _sums_cache.get(kernel_cls)
+    if fn is None:
+        from ...compile import codegen
+
+        ref = codegen.import_ref(kernel_cls.shape)
+        fn = codegen.generated("sphframe.builtin.boundaries.solid_wall", {ref: "_kf"}, _SUMS_BODY.splitlines(),
+                               "sphframe_solid").solid_sums
+        _sums_cache[kernel_cls] = fn
+    return fn
+
+
+class _Motion(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class Translation(_Motion):
+    """Uniform translation: :math:`v = V`, :math:`a = 0`."""
+
+    type: Literal["translation"]
+    velocity: list[float] = Field(description="the wall's velocity V", json_schema_extra={"units": "length time-1"})
+
+    def start(self, x0, dim):
+        return np.tile(np.asarray(self.velocity, float), (len(x0), 1))
+
+    def acceleration(self, x, x0):
+        return np.zeros_like(x)
+
+
+class Oscillation(_Motion):
+    """Harmonic oscillation about the initial position (a piston or a wavemaker paddle):
+    :math:`x = x_0 + A \\sin(\\omega t)`, so :math:`v(0) = A\\omega` and :math:`a = -\\omega^2 (x - x_0)`."""
+
+    type: Literal["oscillation"]
+    amplitude: list[float] = Field(description="the displacement amplitude A (a vector)", json_schema_extra={"units": "length"})
+    omega: float = Field(gt=0, description="angular frequency omega", json_schema_extra={"units": "time-1"})
+
+    def start(self, x0, dim):
+        return np.tile(np.asarray(self.amplitude, float) * self.omega, (len(x0), 1))
+
+    def acceleration(self, x, x0):
+        return -self.omega**2 * (x - x0)
+
+
+class Rotation(_Motion):
+    """Rigid rotation about ``center`` at angular velocity :math:`\\omega` (about z in 2D, the vector
+    ``axis`` in 3D): :math:`v = \\omega \\times (x - c)`, :math:`a = \\omega \\times (\\omega \\times (x - c))`."""
+
+    type: Literal["rotation"]
+    center: list[float] = Field(description="the centre of rotation", json_schema_extra={"units": "length"})
+    omega: float = Field(description="angular velocity (counter-clockwise positive)", json_schema_extra={"units": "time-1"})
+    axis: list[float] = Field([0.0, 0.0, 1.0], min_length=3, max_length=3, description="rotation axis (3D)")
+
+    def _w(self, dim):
+        if dim == 2:
+            return np.array([0.0, 0.0, self.omega])
+        a = np.asarray(self.axis, float)
+        return self.omega * a / np.linalg.norm(a)
+
+    def _cross(self, x, dim):
+        r = x - np.asarray(self.center, float)
+        r3 = np.zeros((len(x), 3))
+        r3[:, :dim] = r
+        return np.cross(self._w(dim), r3)[:, :dim]
+
+    def start(self, x0, dim):
+        return self._cross(x0, dim)
+
+    def acceleration(self, x, x0):
+        dim = x.shape[1]
+        v = self._cross(x, dim)
+        v3 = np.zeros((len(x), 3))
+        v3[:, :dim] = v
+        return np.cross(self._w(dim), v3)[:, :dim]
+
+
+Motion = Annotated[Union[Translation, Oscillation, Rotation], Field(discriminator="type")]
+
+
+class SolidWallParams(BoundaryParams):
+    axes: list[Axis] = Field(default_factory=list, description="not used: a solid wall acts where its region is")
+    region: Shape = Field(description="the solid (a shape: box, sphere/circle, cylinder, polygon, half_space, mesh, "
+                          "union, intersection, difference); its particles fill it to 'thickness' below its surface")
+    condition: Literal["no_slip", "free_slip"] = Field(
+        "no_slip", description="'no_slip': wall velocity 2 v_wall - <v_f>; 'free_slip': only the normal component "
+        "is mirrored, the tangential one is the fluid's <v_f> (no shear)")
+    thickness: float | None = Field(
+        None, gt=0, description="depth of the wall layer (default: the largest neighbour cut-off of the scene's "
+        "terms and equation of state, long-range cohesion included)", json_schema_extra={"units": "length"})
+    spacing: float | None = Field(None, gt=0, description="wall lattice spacing (default: the fluid's)",
+                                  json_schema_extra={"units": "length"})
+    origin: list[float] | None = Field(None, description="lattice origin (default: the domain's lower corner, as "
+                                       "the fluid's 'fill')", json_schema_extra={"units": "length"})
+    group: str = Field("solid", description="name of the wall's particle group (one per solid_wall)")
+    motion: Motion | None = Field(None, description="prescribed motion: {type: translation, velocity}, "
+                                  "{type: oscillation, amplitude, omega} or {type: rotation, center, omega}")
+    acceleration: list[float] | None = Field(
+        None, description="body acceleration g in the wall-pressure extrapolation (default: the sum of the scene's "
+        "body-force terms' Term.body_acceleration)", json_schema_extra={"units": "length time-2"})
+
+
+class SolidWall(Boundary):
+    """A solid wall of any shape made of dummy particles with normals: the generalised wall boundary
+    condition of Adami, Hu & Adams (2012), for a shape of the scene's geometry, fixed or moving with
+    a prescribed motion.
+
+    The wall particles are the fluid's lattice points inside the solid within ``thickness`` of its
+    surface (:func:`sphframe.geometry.shell`), each with the outward unit normal
+    :math:`n_w = \\nabla\\phi/|\\nabla\\phi|` of the solid's signed distance.  Before every pair loop that
+    reads them, each wall particle takes from its fluid neighbours :math:`f` (Shepard sums, Adami et
+    al. 2012 eqs. 22-28):
+
+    .. math::
+
+        \\bar v_w = \\frac{\\sum_f v_f W_{wf}}{\\sum_f W_{wf}}, \\qquad
+        p_w = \\frac{\\sum_f p_f W_{wf} + (g - a_w)\\cdot\\sum_f \\rho_f (x_w - x_f) W_{wf}}{\\sum_f W_{wf}},
+        \\qquad \\rho_w = \\rho(p_w),
+
+    and the velocity the terms see, :math:`\\tilde v_w = 2 v_w - \\bar v_w` (no slip) or
+    :math:`\\tilde v_w = \\bar v_w + 2[(v_w - \\bar v_w)\\cdot n_w]\\, n_w` (free slip: only the normal
+    component is mirrored, the tangential one is the fluid's, so no shear), with :math:`v_w, a_w` the
+    wall's own velocity and acceleration.  :math:`\\rho(p)` is the EOS inverse where it has one, else
+    the Shepard density; the sound speed follows from it.  Wall particles without fluid neighbours keep
+    :math:`v_w` and their last pressure.
+
+    Motion (``motion``): the wall's particles are advanced by the scene's integrator like fluid
+    particles, with the exact rigid-body acceleration of the prescribed motion in place of the pair
+    forces: translation (:math:`a = 0`), oscillation (:math:`a = -\\omega^2 (x - x_0)`, so
+    :math:`x = x_0 + A\\sin\\omega t`) or rotation (:math:`a = \\omega\\times(\\omega\\times(x-c))`); the
+    normals turn with the body (the best-fit rotation of its particles, Kabsch 1976).  Without a motion
+    the particles are reset to their place after every drift.
+
+    The force of the fluid on the wall is :math:`F = \\sum_w m_w (\\dot v_w - g)` over the wall's
+    particles of the last evaluation (``force``; the pair forces between wall particles of one body
+    cancel), recorded before the rates are zeroed; see :mod:`sphframe.analysis.forces`.
+
+    Reference: S. Adami, X. Y. Hu, N. A. Adams, J. Comput. Phys. 231, 7057-7075 (2012);
+    W. Kabsch, Acta Cryst. A 32, 922 (1976) (best-fit rotation).
+    """
+
+    name: ClassVar[str] = "solid_wall"
+    reference: ClassVar[str] = "Adami, Hu & Adams (2012) JCP 231, 7057"
+    Params = SolidWallParams
+    group: ClassVar[str] = "solid"
+    prepares: ClassVar[tuple[str, ...]] = ("v", "p", "rho", "c")
+
+    def __init__(self, params=None, context=None):
+        super().__init__(params, context)
+        self.group = self.params.group  # one group per solid wall, named in the scenario
+        self.force = None
+
+    # -- particles ---------------------------------------------------------------------------------
+    def thickness(self, context, dp) -> float:
+        if self.params.thickness is not None:
+            return float(self.params.thickness)
+        cut = getattr(context, "cutoff", None)
+        if not cut:
+            cut = context.kernel.support if context.kernel is not None else 3.0 * dp
+        return float(cut)
+
+    def origin(self, context) -> np.ndarray:
+        if self.params.origin is not None:
+            if len(self.params.origin) != context.dim:
+                raise ValueError(f"origin needs {context.dim} coordinates")
+            return np.asarray(self.params.origin, float)
+        if context.bounds is not None:
+            return np.asarray([b[0] for b in context.bounds], float)
+        return np.zeros(context.dim)
+
+    def generate(self, context, groups):
+        p, dim = self.params, context.dim
+        p.region.check(dim, "region")
+        dp = p.spacing or context.dp
+        if not dp:
+            raise ValueError("give the wall 'spacing': the initial conditions define no particle spacing")
+        x, depth, nrm = _lat.shell(p.region, dim, dp, self.thickness(context, dp), self.origin(context),
+                                   clip=context.bounds, periodic=context.periodic)
+        if len(x) == 0:
+            raise ValueError(f"the region holds no lattice point at spacing {dp:g} within the wall thickness")
+        for name, vec in (("acceleration", p.acceleration),):
+            if vec is not None and len(vec) != dim:
+                raise ValueError(f"{name} needs {dim} components")
+        if p.motion is not None:
+            for name in ("velocity", "amplitude", "center"):
+                vec = getattr(p.motion, name, None)
+                if vec is not None and len(vec) != dim:
+                    raise ValueError(f"motion.{name} needs {dim} components")
+        self._x0, self._n0, self._depth = x.copy(), nrm, depth
+        v = np.zeros_like(x) if p.motion is None else p.motion.start(x, dim)
+        rhos = [g["rho"] for g in groups if "rho" in g]
+        masses = np.concatenate([g["m"] for g in groups]) if groups else np.array([])
+        if masses.size == 0:
+            raise ValueError("a solid wall takes the fluid's density, but there are no fluid particles")
+        rho = float(np.median(np.concatenate(rhos))) if rhos else float(np.median(masses)) / dp**dim
+        self._rho0 = rho
+        out = {"x": x, "v": v, "m": np.full(len(x), rho * dp**dim), "rho": np.full(len(x), rho)}
+        for name in sorted(set().union(*(g.keys() for g in groups)) - {"x", "v", "m", "rho"}):
+            vals = [np.asarray(g[name], float) for g in groups if name in g]
+            if vals and all(a.ndim == 1 for a in vals):  # e.g. an isothermal wall at the fluid's median T
+                out[name] = np.full(len(x), float(np.median(np.concatenate(vals))))
+        return out
+
+    def sdf(self, x) -> np.ndarray:
+        """Signed distance of points to the wall's solid at its initial place (negative inside)."""
+        return self.params.region.sdf(np.asarray(x, float))
+
+    # -- the time loop -----------------------------------------------------------------------------
+    def apply(self, sim) -> None:
+        if self.params.motion is not None:
+            return  # moved by the integrator, with the prescribed acceleration
+        sl = slice(self.offset, self.offset + self.count)
+        sim.fields["x"][sl] = self._x0
+        sim.fields["v"][sl] = 0.0
+
+    def _setup(self, sim):
+        g = np.zeros(sim.dim)
+        if self.params.acceleration is not None:
+            g = np.asarray(self.params.acceleration, float)
+        else:
+            for t in sim.terms:  # every term that declares a body acceleration (Term.body_acceleration)
+                acc = t.body_acceleration() if hasattr(t, "body_acceleration") else None
+                if acc is not None:
+                    g = g + np.asarray(acc, float)
+        self._g = g
+        solid = np.zeros(sim.n, bool)
+        for b in sim.boundaries:
+            if b.count:
+                solid[b.offset:b.offset + b.count] = True
+        self._solid = solid
+        evolved = {name for name, _ in sim.evolved}
+        self._state0 = {k: sim.fields[k][self.offset:self.offset + self.count].copy()
+                        for k in ("rho",) if k in evolved}
+        self._zero = np.zeros(sim.n)
+        self._rho_uniform = np.full(sim.n, self._rho0)
+        self._v_true = None
+
+    def normals(self, x) -> np.ndarray:
+        """The current outward normals: the initial ones, turned with the body (Kabsch fit) if it rotates."""
+        m = self.params.motion
+        if m is None or m.type != "rotation":
+            return self._n0
+        c = np.asarray(m.center, float)
+        H = (self._x0 - c).T @ (x - c)
+        U, _, Vt = np.linalg.svd(H)
+        d = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
+        D = np.eye(len(c))
+        D[-1, -1] = d
+        R = Vt.T @ D @ U.T
+        return self._n0 @ R.T
+
+    def prepare(self, sim, ready) -> None:
+        if not hasattr(self, "_solid"):
+            self._setup(sim)
+        f = sim.fields
+        w0, w1 = self.offset, self.offset + self.count
+        if self._v_true is None:  # the wall's own velocity, before this evaluation overwrites it
+            self._v_true = f["v"][w0:w1].copy()
+        vw = self._v_true
+        start, idx = sim.neighbours_within(sim.kernel.support)
+        inv_h, cw, _ = sim.kernel.constants(sim.dim)
+        zero = self._zero
+        have_p = "p" in ready and "p" in f
+        S, sv, sr, sp, srho, sc = _solid_sums_for(type(sim.kernel))(
+            f["x"], sim.box, sim.periodic_mask, start, idx, w0, w1, self._solid, f["v"],
+            f["p"] if have_p else zero, f["rho"] if "rho" in f else self._rho_uniform,
+            f["c"] if ("c" in f and "c" in ready) else zero, inv_h, cw, float(sim.kernel.q_max))
+        has = S > 0
+        Sd = np.where(has, S, 1.0)
+        vf = sv / Sd[:, None]
+        if self.params.condition == "no_slip":
+            vt = 2.0 * vw - vf
+        else:
+            n = self.normals(f["x"][w0:w1])
+            vt = vf + 2.0 * np.sum((vw - vf) * n, axis=1)[:, None] * n
+        f["v"][w0:w1] = np.where(has[:, None], vt, vw)
+        if not have_p:
+            return
+        x = f["x"][w0:w1]
+        a = self._g[None, :] - (0.0 if self.params.motion is None else self.params.motion.acceleration(x, self._x0))
+        pw = f["p"][w0:w1]
+        pw[:] = np.where(has, (sp + np.sum(a * sr, axis=1)) / Sd, pw)
+        if "rho" in f:
+            rho = sim.eos.rho_of(pw) if sim.eos is not None else None
+            if rho is None:
+                rho = srho / Sd
+            f["rho"][w0:w1] = np.where(has, rho, f["rho"][w0:w1])
+        if "c" in f and "c" in ready:
+            if sim.eos is not None and type(sim.eos).density is not None:
+                c = sim.eos.c_of(f["rho"][w0:w1])
+            else:
+                c = sc / Sd
+            f["c"][w0:w1] = np.where(has, c, f["c"][w0:w1])
+
+    def after_evaluate(self, sim) -> None:
+        if not hasattr(self, "_solid"):
+            self._setup(sim)
+        sl = slice(self.offset, self.offset + self.count)
+        f = sim.fields
+        m = f["m"][sl]
+        self.force = np.sum(m[:, None] * (f["dvdt"][sl] - self._g[None, :]), axis=0)
+        for name, rate in sim.evolved:
+            f[rate][sl] = 0.0
+            if name in self._state0:
+                f[name][sl] = self._state0[name]
+        if self._v_true is not None:
+            f["v"][sl] = self._v_true
+        elif self.params.motion is None:
+            f["v"][sl] = 0.0
+        self._v_true = None
+        if self.params.motion is not None:
+            f["dvdt"][sl] = self.params.motion.acceleration(f["x"][sl], self._x0)
