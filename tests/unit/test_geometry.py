@@ -105,3 +105,33 @@ def test_shape_models_refuse_bad_input():
     with pytest.raises(ValueError, match="region.of\\[1\\].center"):
         shape(type="union", of=[{"type": "circle", "center": [0, 0], "radius": 1},
                                 {"type": "circle", "center": [0, 0, 0], "radius": 1}]).check(2, "region")
+
+
+def test_mesh_shape_matches_the_box_it_was_made_of(tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    pytest.importorskip("rtree")
+    pytest.importorskip("scipy")
+    from sphframe.geometry.mesh import contains, load_mesh, sample_surface
+
+    path = tmp_path / "box.stl"
+    trimesh.creation.box(extents=[1.0, 0.6, 0.4]).export(path)
+    m = shape(type="mesh", path=str(path), scale=2.0, translate=[1.0, 0.6, 0.4])  # -> [0, 2] x [0, 1.2] x [0, 0.8]
+    box = shape(type="box", lower=[0, 0, 0], upper=[2.0, 1.2, 0.8])
+    lo, hi = m.bbox(3)
+    np.testing.assert_allclose(lo, [0, 0, 0], atol=1e-6)  # STL stores float32
+    np.testing.assert_allclose(hi, [2.0, 1.2, 0.8], atol=1e-6)
+    x = np.random.default_rng(3).uniform(-0.5, 2.5, (300, 3))
+    np.testing.assert_allclose(m.sdf(x), box.sdf(x), atol=1e-6)  # the exact signed distance of a box
+    np.testing.assert_array_equal(contains(m.mesh(), x), box.sdf(x) < 0)
+    assert len(fill(m, 3, 0.2, origin=[0, 0, 0])) == len(fill(box, 3, 0.2, origin=[0, 0, 0])) == 10 * 6 * 4
+    pts, nrm = sample_surface(load_mesh(str(path)), 0.1)
+    area = 2 * (1.0 * 0.6 + 1.0 * 0.4 + 0.6 * 0.4)
+    assert 0.5 * area / 0.1**2 < len(pts) <= 1.02 * area / 0.1**2
+    from sphframe.geometry.mesh import mesh_sdf
+
+    assert np.abs(mesh_sdf(load_mesh(str(path)), pts)).max() < 1e-6  # on the surface
+    d = np.linalg.norm(pts[:, None] - pts[None], axis=2) + np.eye(len(pts))
+    assert d.min() >= 0.05 - 1e-9  # no two closer than the sampling radius
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0)
+    with pytest.raises(ValueError, match="cannot read"):
+        load_mesh(str(tmp_path / "missing.stl"))
