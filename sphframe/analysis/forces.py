@@ -54,3 +54,67 @@ def record_forces(sim, end_time: float, groups=None, every_steps: int = 1):
 def coefficients(force, rho: float, U: float, D: float) -> np.ndarray:
     """Force coefficients 2 F / (rho U^2 D) (drag along x, lift along y in 2D)."""
     return 2.0 * np.asarray(force, float) / (rho * U**2 * D)
+
+
+def channel_mean_speed(sim, group: str = "fluid", length: float | None = None, height: float | None = None) -> float:
+    """Cross-section mean speed of a periodic channel: :math:`\\bar U = \\sum_f (m_f/\\rho_f) v_{x,f} / (L H)`
+    (L, H default to the domain's extent along x and y)."""
+    g = next((off, n) for name, off, n in sim.groups if name == group)
+    sl = slice(g[0], g[0] + g[1])
+    f = sim.fields
+    L = length if length is not None else sim.bounds[0][1] - sim.bounds[0][0]
+    H = height if height is not None else sim.bounds[1][1] - sim.bounds[1][0]
+    return float(np.sum(f["m"][sl] / f["rho"][sl] * f["v"][sl, 0]) / (L * H))
+
+
+def cylinder_run(path, overrides=(), end_time=None, group="cylinder", U=0.2, D=0.1, nu=1e-3, rho=1.0,
+                 every_steps=10, average_from=0.75):
+    """Run the Schäfer & Turek 2D-1 scene (``scenarios/cylinder_channel_2d.yaml``) and return a dict:
+    time series of c_D, c_L and the mean speed, their averages over the last ``1 - average_from`` of the
+    run (c_D, c_L with the benchmark's U; Re from the measured mean speed), particles, steps, wall time."""
+    import time
+
+    from ..scenario.build import build_from_file
+
+    sim = build_from_file(str(path), list(overrides))
+    end = sim.scenario.run.end_time if end_time is None else end_time
+    t0 = time.perf_counter()
+    sim.initialise()
+    ts, cd, cl, us = [], [], [], []
+    while sim.time < end * (1 - 1e-12):
+        sim.run(end_time=end, max_steps=every_steps)
+        c = coefficients(wall_force(sim, group), rho, U, D)
+        ts.append(sim.time)
+        cd.append(c[0])
+        cl.append(c[1])
+        us.append(channel_mean_speed(sim))
+    ts, cd, cl, us = map(np.asarray, (ts, cd, cl, us))
+    late = ts >= average_from * end
+    return {"time": ts, "c_D": cd, "c_L": cl, "U_mean": us, "c_D_mean": float(cd[late].mean()),
+            "c_L_mean": float(cl[late].mean()), "U_mean_late": float(us[late].mean()),
+            "Re": float(us[late].mean() * D / nu), "particles": sim.n, "steps": sim.step,
+            "wall_time": time.perf_counter() - t0}
+
+
+def main(argv=None) -> int:
+    """``python -m sphframe.analysis.forces SCENARIO [--set k=v ...] [--end T]``: the 2D-1 coefficients."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m sphframe.analysis.forces", description=main.__doc__)
+    ap.add_argument("scenario")
+    ap.add_argument("--set", action="append", default=[], help="dotted override, as sphframe run --set")
+    ap.add_argument("--end", type=float, default=None, help="end time (default: the scenario's)")
+    ap.add_argument("--csv", default=None, help="write the time series t, c_D, c_L, U_mean here")
+    a = ap.parse_args(argv)
+    r = cylinder_run(a.scenario, a.set, a.end)
+    if a.csv:
+        np.savetxt(a.csv, np.stack([r["time"], r["c_D"], r["c_L"], r["U_mean"]], 1), delimiter=",",
+                   header="t,c_D,c_L,U_mean")
+    print(f"particles {r['particles']}, steps {r['steps']}, wall {r['wall_time']:.1f} s: c_D = {r['c_D_mean']:.4f} "
+          f"(ref 5.5795), c_L = {r['c_L_mean']:.5f} (ref 0.0106), mean speed {r['U_mean_late']:.4f} "
+          f"(Re = {r['Re']:.2f})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -25,6 +25,10 @@ class FillParams(Params):
     mass: float | None = Field(None, gt=0, description="particle mass", json_schema_extra={"units": "mass"})
     velocity: list[float] | None = Field(None, description="uniform initial velocity",
                                          json_schema_extra={"units": "length time-1"})
+    channel_flow: list[float] | None = Field(
+        None, min_length=3, max_length=3, description="plane Poiseuille start [u_max, y_lo, y_hi]: v_x = 4 u_max "
+        "(y - y_lo)(y_hi - y)/(y_hi - y_lo)^2 added to the velocity (y the second axis), e.g. a channel's laminar "
+        "profile", json_schema_extra={"units": "length time-1, length, length"})
     gravity: float | None = Field(
         None, gt=0, description="hydrostatic start: magnitude g of the gravity along -y (2D) / -z (3D), the same as "
         "the scene's body_force; p = rho0 g (surface - height), rho = rho(p) by the EOS", json_schema_extra={"units": "length time-2"})
@@ -46,7 +50,8 @@ class FillParams(Params):
 class Fill(InitialCondition):
     """Particles on the cell-centred lattice :math:`x_k = o + (k + 1/2)\\Delta` inside a shape of the
     scene (signed distance :math:`\\phi(x_k) < 0`, :mod:`sphframe.geometry`), with mass
-    :math:`m = \\rho_0\\Delta^d` (or given).  With ``gravity`` the liquid starts at rest in hydrostatic
+    :math:`m = \\rho_0\\Delta^d` (or given), velocity uniform (``velocity``) plus, with ``channel_flow``, the
+    plane Poiseuille profile :math:`v_x = 4 u_{max} (y - y_0)(y_1 - y)/(y_1 - y_0)^2`.  With ``gravity`` the liquid starts at rest in hydrostatic
     equilibrium below the free surface :math:`H`:
 
     .. math:: p_k = \\rho_0 g (H - z_k), \\qquad \\rho_k = \\rho(p_k), \\qquad m_k = \\rho_k \\Delta^d,
@@ -89,6 +94,12 @@ class Fill(InitialCondition):
         if vel.shape != (dim,):
             raise ValueError(f"velocity needs {dim} components")
         out["v"] = np.tile(vel, (n, 1))
+        if p.channel_flow is not None:
+            u, y0, y1 = p.channel_flow
+            if dim < 2 or not y1 > y0:
+                raise ValueError("channel_flow needs two dimensions and y_hi > y_lo")
+            y = np.clip(x[:, 1], y0, y1)
+            out["v"][:, 0] += 4.0 * u * (y - y0) * (y1 - y) / (y1 - y0) ** 2
         vol = p.spacing**dim
         out["m"] = np.full(n, p.mass if p.mass is not None else p.density * vol)
         if p.density is not None:
