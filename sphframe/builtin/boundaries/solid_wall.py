@@ -199,6 +199,14 @@ class SolidWall(Boundary):
     group: ClassVar[str] = "solid"
     prepares: ClassVar[tuple[str, ...]] = ("v", "p", "rho", "c")
 
+    @staticmethod
+    def example_params(dim):
+        """A floor (the half-space below z = 0), fixed; and a turning disc or ball, free slip."""
+        normal = [0.0] * (dim - 1) + [1.0]
+        return [{"region": {"type": "half_space", "point": [0.0] * dim, "normal": normal}},
+                {"region": {"type": "sphere", "center": [0.5] * dim, "radius": 0.2}, "condition": "free_slip",
+                 "motion": {"type": "rotation", "center": [0.5] * dim, "omega": 1.0}}]
+
     def __init__(self, params=None, context=None):
         super().__init__(params, context)
         self.group = self.params.group  # one group per solid wall, named in the scenario

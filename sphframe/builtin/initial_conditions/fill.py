@@ -69,6 +69,11 @@ class Fill(InitialCondition):
     Params = FillParams
     writes: ClassVar[tuple] = ("x", "v", "m", "rho", "T")
 
+    @staticmethod
+    def example_params(dim):
+        """A ball of water on a lattice."""
+        return {"region": {"type": "sphere", "center": [0.5] * dim, "radius": 0.3}, "spacing": 0.1, "density": 1.0}
+
     def spacing(self):
         return float(self.params.spacing)
 
