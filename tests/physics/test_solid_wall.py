@@ -61,3 +61,34 @@ def test_adami_2012_hydrostatic_tank_3d_cylinder(tmp_path):
     out = tmp_path / "t3.nc"
     run_scenario(str(TANK3), output=str(out))
     _check(*hydrostatic_errors(out))
+
+
+POIS = ROOT / "scenarios" / "poiseuille_2d.yaml"
+U0 = 2.5e-5
+SLIDE = ["particles.0.initial_condition.spacing=1e-4", "kernel.h=1e-4", "domain.bounds=[[0,1.2e-3],[0,1e-3]]",
+         "particles.0.initial_condition.upper=[1.2e-3,1e-3]", f"particles.0.initial_condition.velocity=[{U0},0.0]",
+         "terms.3.acceleration=[0.0,0.0]", "run.end_time=0.1", "output.every=0.05"]
+
+
+def _slide(tmp_path, condition):
+    """The sliding channel of test_free_slip_wall.py with the walls as geometry: two half-spaces."""
+    from sphframe.runner import run_scenario
+
+    wall = ("boundaries.1={name: solid_wall, condition: " + condition + ", region: {type: union, of: ["
+            "{type: half_space, point: [0, 0], normal: [0, 1]}, {type: half_space, point: [0, 1e-3], normal: [0, -1]}]}}")
+    out = tmp_path / f"{condition}.nc"
+    run_scenario(str(POIS), output=str(out), overrides=SLIDE + [wall])
+    ds = xr.open_dataset(out)
+    return ds["v"].isel(time=-1).values[ds["group"].values == 0]
+
+
+def test_solid_wall_free_slip_keeps_the_slide_no_slip_follows_the_series(tmp_path):
+    """Free slip: the fluid slides on at u0; no slip: the mean velocity decays as the exact series
+    u0 sum_n 8/(pi^2 (2n+1)^2) exp(-(2n+1)^2 pi^2 tau) = 0.302 u0 at tau = nu t / L^2 = 0.1."""
+    v = _slide(tmp_path, "free_slip")
+    assert np.abs(v[:, 0] / U0 - 1).max() < 1e-3
+    assert np.abs(v[:, 1]).max() < 1e-3 * U0
+    vn = _slide(tmp_path, "no_slip")
+    k = np.arange(50)
+    exact = np.sum(8 / (np.pi ** 2 * (2 * k + 1) ** 2) * np.exp(-(2 * k + 1) ** 2 * np.pi ** 2 * 0.1))
+    assert abs(vn[:, 0].mean() / U0 - exact) < 0.05 * exact, (vn[:, 0].mean() / U0, exact)
