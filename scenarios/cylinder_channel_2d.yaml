@@ -6,7 +6,8 @@
 # the channel is periodic along x (length 2.2, the benchmark's), driven by a body force g_x in place of the
 # parabolic inflow, started from the laminar profile (fill channel_flow) with u_max = 0.3; the walls are
 # solid_wall half-spaces (y < 0, y > 0.41) and the cylinder a solid_wall circle, no slip.  g_x is set so that
-# the mean speed is about U (sphframe.analysis.forces.cylinder_run reports the measured U and Re).  Tait with
+# the mean speed is about U (g_x = 0.03: measured 0.193 falling to 0.170 by t = 6 at D/5, not yet steady;
+# sphframe.analysis.forces.cylinder_run reports the measured U and Re).  Tait with
 # c0 = 10 u_max and a background pressure against tensile voids behind the cylinder.
 # Spacing 0.41/20 (about D/5) here, channel length 2.1935 (a whole number of spacings; D/10: 0.01 and 2.2); docs/engineering.md has the command for finer ones and the measured c_D, c_L.
 sphframe: 1
@@ -32,12 +33,12 @@ particles:
       density: 1.0
       channel_flow: [0.3, 0.0, 0.41]
 kernel: {name: quintic_spline, h: 0.0205}
-equation_of_state: {name: tait, rho0: 1.0, c0: 3.0, gamma: 7.0, p_background: 1.0}
+equation_of_state: {name: tait, rho0: 1.0, c0: 3.0, gamma: 7.0, p_background: 0.1}
 terms:
   - {name: continuity_density}
   - {name: pressure_gradient}
   - {name: morris_viscosity, nu: 0.001}
-  - {name: body_force, acceleration: [0.0268, 0.0]}
+  - {name: body_force, acceleration: [0.03, 0.0]}
 integrator: {name: leapfrog, dt: {cfl: 0.25}}
 run: {end_time: 4.0, speed_limit: 3.0}   # the start from the laminar profile sends sound waves (c0 = 3) past the cylinder
 output: {path: cylinder_channel_2d.nc, every: 0.5}
