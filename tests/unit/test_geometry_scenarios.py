@@ -113,3 +113,14 @@ def test_schema_covers_the_shapes(tmp_path):
     for name in ("Box", "Sphere", "Cylinder", "Polygon", "HalfSpace", "Mesh", "UnionShape", "DifferenceShape",
                  "Rotation", "Oscillation"):
         assert name in defs, sorted(defs)
+
+
+def test_fill_hydrostatic_start_and_its_gravity_check():
+    sim = build_from_file(str(TANK), SMALL)
+    fl = slice(0, 100)
+    y = sim.fields["x"][fl, 1]
+    np.testing.assert_allclose(sim.eos.p_of(sim.fields["rho"][fl]), 1.0 - y, rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(sim.fields["m"][fl], sim.fields["rho"][fl] * 0.1**2, rtol=1e-15)
+    with pytest.raises(ScenarioError, match="fill has gravity 9.81") as e:
+        build_from_file(str(TANK), SMALL + ["particles.0.initial_condition.gravity=9.81"])
+    assert e.value.path == "particles[0].initial_condition.gravity"

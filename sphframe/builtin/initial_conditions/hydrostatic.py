@@ -85,7 +85,7 @@ def check_gravity(sim) -> None:
         want[-1] = -float(ic["gravity"])
         if not np.allclose(g, want, rtol=1e-9, atol=1e-12 * max(1.0, float(ic["gravity"]))):
             raise ScenarioError(
-                f"hydrostatic_lattice has gravity {float(ic['gravity']):g} along -{'xyz'[sim.dim - 1]}, i.e. an "
+                f"{ic['name']} has gravity {float(ic['gravity']):g} along -{'xyz'[sim.dim - 1]}, i.e. an "
                 f"acceleration {want.tolist()}, but the scene's body forces add up to {g.tolist()}; give the "
                 f"same gravity to both (body_force acceleration and the initial condition's 'gravity')",
                 path=f"particles[{k}].initial_condition.gravity")
