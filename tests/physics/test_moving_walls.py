@@ -7,6 +7,7 @@ sets it moving (momentum given to the fluid > 0, bounded by the plate's)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import yaml
 
 from sphframe.scenario.load import load_scenario  # noqa: F401
@@ -99,3 +100,36 @@ def test_piston_momentum_bookkeeping(tmp_path):
     np.testing.assert_allclose(p, impulse, rtol=1e-9, atol=1e-12 * abs(p[0]))
     assert abs(p[1]) < 1e-9 * p[0]
     assert F["piston"][-1, 0] < 0.0  # the fluid pushes back on the piston
+
+
+@pytest.mark.slow
+def test_circular_couette_flow_between_moving_curved_walls(tmp_path):
+    """scenarios/taylor_couette_2d.yaml: the azimuthal velocity of the fluid between the turning inner
+    and the fixed outer cylinder against the exact u(r) = (1/r - r)/3 at t = 1.5 (the slowest transient
+    mode has decayed to exp(-3.9 * 1.5) = 0.3 % of its start), in 5 radial bins; radial velocity ~ 0.
+    Measured: bin errors -3.0 %, 0.0 %, +0.5 %, -1.0 %, -0.1 % of omega R1 (the largest next to the
+    turning wall); rms u_r 2.3 % of omega R1 (particle noise)."""
+    import pathlib
+
+    import xarray as xr
+
+    from sphframe.runner import run_scenario
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "taylor_couette_2d.yaml"
+    out = tmp_path / "tc.nc"
+    run_scenario(str(path), output=str(out))
+    ds = xr.open_dataset(out).isel(time=-1)
+    fl = ds["group"].values == 0
+    x, v = ds["x"].values[fl], ds["v"].values[fl]
+    r = np.hypot(x[:, 0], x[:, 1])
+    ut = (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]) / r
+    ur = (x[:, 0] * v[:, 0] + x[:, 1] * v[:, 1]) / r
+    exact = (1.0 / r - r) / 3.0
+    edges = np.linspace(0.5, 1.0, 6)
+    k = np.digitize(r, edges) - 1
+    binned = np.array([np.mean(ut[k == b] - exact[k == b]) for b in range(5)])
+    err = np.abs(binned).max() / 0.5  # relative to the wall speed omega R1
+    print(f"Couette: binned u_theta error / (omega R1) = {np.round(binned / 0.5, 4)}, max {err:.4f}; "
+          f"rms u_r / (omega R1) = {np.sqrt(np.mean(ur**2)) / 0.5:.4f}")
+    assert err < 0.05, binned
+    assert np.sqrt(np.mean(ur**2)) < 0.05 * 0.5
