@@ -18,11 +18,31 @@ through the Python API; time from just before the process is started to the end 
 plus the split into interpreter start + imports, build, first step), and with the CLI
 ``sphframe run scenarios/taylor_green_2d.yaml --max-steps 1 -o x.nc -q`` (process start to
 exit, which includes writing the two netCDF frames).
+
+    python benchmarks/cold_warm_start.py --cold-first-step [--base-tree DIR] [--pysph PYSPH] \
+        [--scenario scenarios/drop_formation.yaml] [--repeats 2] [--name cold_start]
+
+*Cold first step* (issue 14): the scene's first run with empty sphframe *and* numba caches, for
+this tree and, with ``--base-tree``, for another checkout of sphframe (put first on PYTHONPATH:
+the baseline), interleaved within each repeat, and PySPH's first run of its Taylor-Green example
+with an empty PySPH cache (a fresh HOME: PySPH generates and compiles its Cython module under
+~/.pysph), ``pysph run taylor_green --max-steps 1 --disable-output --no-openmp``.  Per sphframe run:
+
+- ``benchmarks/_compile_profile.py`` (import, build, one step through the API): wall and CPU time
+  of each phase, numba's compile time split by category (type inference, lowering, LLVM; from
+  numba's timing events) and the functions compiled;
+- the CLI ``sphframe run SCENARIO --max-steps 1`` with stderr into a pipe: time from the start of
+  the process to its first line, to the line that says the loops are compiled, and to exit.
+
+The 1-minute load average is recorded with every run: wall times on the shared machine are
+inflated by the load; the CPU times (user + system of the child and what it waited for) much less.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -59,10 +79,139 @@ def cli_run(env, out):
     return time.perf_counter() - t0
 
 
+def _cpu_children() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _env_tree(tree, tmp):
+    env = env_with(SPHFRAME_CACHE_DIR=str(tmp / "loops"), NUMBA_CACHE_DIR=str(tmp / "numba"), NUMBA_NUM_THREADS=1)
+    if tree:
+        env["PYTHONPATH"] = str(tree) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    return env
+
+
+def profile_run(tree, scen, tmp):
+    """_compile_profile.py in a child with empty caches: its JSON plus the child's wall and CPU time."""
+    c0, t0 = _cpu_children(), time.perf_counter()
+    p = subprocess.run([PYTHON, str(HERE / "_compile_profile.py"), str(scen)], capture_output=True, text=True,
+                       env=_env_tree(tree, tmp), cwd=tmp)
+    wall, cpu = time.perf_counter() - t0, _cpu_children() - c0
+    if p.returncode:
+        raise RuntimeError(p.stderr[-3000:])
+    d = json.loads([ln for ln in p.stdout.splitlines() if ln.startswith("{")][-1])
+    d["process_wall"], d["process_cpu"] = wall, cpu
+    d["to_first_step_wall"] = sum(d["wall"].values())
+    d["to_first_step_cpu"] = sum(d["cpu"].values())
+    return d
+
+
+def cli_first_line(tree, scen, tmp):
+    """``sphframe run SCEN --max-steps 1`` with empty caches, stderr into a pipe: seconds from the start
+    to the first line, to the 'compiled ... loops' line and to exit, and the CPU time."""
+    code = "import sys; from sphframe.cli import main; sys.argv[0] = 'sphframe'; main()"
+    cmd = [PYTHON, "-c", code, "run", str(scen), "--max-steps", "1", "-o", str(tmp / "x.nc"), "--threads", "1"]
+    c0, t0 = _cpu_children(), time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env_tree(tree, tmp),
+                         cwd=tmp)
+    first = compiled = None
+    lines = []
+    for line in p.stderr:
+        now = time.perf_counter() - t0
+        lines.append([round(now, 3), line.rstrip()])
+        if first is None:
+            first = now
+        if compiled is None and line.startswith("compiled "):
+            compiled = now
+    p.wait()
+    end = time.perf_counter() - t0
+    if p.returncode:
+        raise RuntimeError("\n".join(s for _, s in lines)[-3000:])
+    return {"first_line": first, "loops_compiled_line": compiled, "exit": end, "cpu": _cpu_children() - c0,
+            "lines": lines[:8]}
+
+
+def pysph_cold(pysph, tmp):
+    """PySPH's Taylor-Green example, one step, with an empty PySPH cache (fresh HOME)."""
+    home = tmp / "home"
+    home.mkdir(parents=True, exist_ok=True)
+    env = env_with(HOME=str(home), OMP_NUM_THREADS=1)
+    cmd = [pysph, "run", "taylor_green", "--max-steps", "1", "--disable-output", "-q", "--no-openmp",
+           "-d", str(tmp / "out")]
+    c0, t0 = _cpu_children(), time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp)
+    wall, cpu = time.perf_counter() - t0, _cpu_children() - c0
+    if p.returncode:
+        raise RuntimeError(p.stderr[-3000:])
+    return {"wall": wall, "cpu": cpu}
+
+
+def cold_first_step(a):
+    scen = Path(a.scenario).resolve()
+    tmp = Path(tempfile.mkdtemp(prefix="sph_coldfirst_"))
+    trees = [("new", None)] + ([("base", Path(a.base_tree).resolve())] if a.base_tree else [])
+    pysph = a.pysph if a.pysph and os.path.exists(a.pysph) else None
+    res = {"scenario": str(scen), "pysph": pysph or f"not available ({a.pysph} does not exist)", "runs": []}
+    for rep in range(a.repeats):
+        order = trees if rep % 2 == 0 else trees[::-1]
+        for label, tree in order:
+            for kind in ("api", "cli"):
+                d = tmp / f"{label}_{kind}_{rep}"
+                d.mkdir()
+                la = load_average()
+                r = profile_run(tree, scen, d) if kind == "api" else cli_first_line(tree, scen, d)
+                res["runs"].append({"tree": label, "kind": kind, "repeat": rep, "load_before": la,
+                                    "load_after": load_average(), **r})
+                log(f"rep {rep} {label} {kind}: " + (
+                    f"first step at {r['to_first_step_wall']:.1f} s wall, {r['to_first_step_cpu']:.1f} s cpu"
+                    if kind == "api" else f"first line {r['first_line']:.2f} s, exit {r['exit']:.1f} s, "
+                    f"cpu {r['cpu']:.1f} s") + f"  load {la}")
+        if pysph:
+            d = tmp / f"pysph_{rep}"
+            d.mkdir()
+            la = load_average()
+            r = pysph_cold(pysph, d)
+            res["runs"].append({"tree": "pysph", "kind": "pysph", "repeat": rep, "load_before": la,
+                                "load_after": load_average(), **r})
+            log(f"rep {rep} pysph: {r['wall']:.1f} s wall, {r['cpu']:.1f} s cpu  load {la}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    rows = []
+    for r in res["runs"]:
+        if r["kind"] == "api":
+            cat = r["categories_cpu"]
+            llvm = cat.get("LLVM (llvm_lock)", 0.0)
+            ti = cat.get("nopython_type_inference", 0.0) + cat.get("partial_type_inference", 0.0)
+            low = cat.get("native_lowering", 0.0) + cat.get("native_parfor_lowering", 0.0)
+            rows.append([r["repeat"], r["tree"], "API: start to step 1 done", f"{r['to_first_step_wall']:.1f}",
+                         f"{r['to_first_step_cpu']:.1f}", f"{r['compile_cpu']:.1f} ({r['compilations']} functions): "
+                         f"LLVM {llvm:.1f}, lowering {low:.1f}, type inference {ti:.1f}", "-", r["load_before"]])
+        elif r["kind"] == "cli":
+            rows.append([r["repeat"], r["tree"], "CLI `sphframe run --max-steps 1`: start to exit", f"{r['exit']:.1f}",
+                         f"{r['cpu']:.1f}", "-", f"{r['first_line']:.2f}" + (
+                             f" (loops compiled at {r['loops_compiled_line']:.1f})" if r["loops_compiled_line"] else ""),
+                         r["load_before"]])
+        else:
+            rows.append([r["repeat"], "PySPH 1.0b2", "taylor_green, 1 step, empty ~/.pysph", f"{r['wall']:.1f}",
+                         f"{r['cpu']:.1f}", "-", "-", r["load_before"]])
+    md = (f"## Cold first step: {scen.name}, empty sphframe and numba caches, 1 thread\n\n"
+          f"PySPH: {res['pysph']}\n\n"
+          + md_table(["repeat", "code", "what", "wall s", "CPU s", "numba compile, CPU s (by category)",
+                      "time to first line, s", "load average before (1, 5, 15 min)"], rows))
+    write_results(a.name, res, md)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--cold-first-step", action="store_true", help="the issue-14 cold start: see the docstring")
+    ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "drop_formation.yaml"))
+    ap.add_argument("--base-tree", default=None, help="a checkout of the baseline sphframe (first on PYTHONPATH)")
+    ap.add_argument("--pysph", default="/work/venv-pysph/bin/pysph")
+    ap.add_argument("--name", default=None, help="results file name (benchmarks/results/NAME.*)")
     a = ap.parse_args(argv)
+    if a.cold_first_step:
+        a.name = a.name or "cold_start"
+        return cold_first_step(a)
     tmp = Path(tempfile.mkdtemp(prefix="sph_coldwarm_"))
     out = str(tmp / "x.nc")
     loads = [load_average()]

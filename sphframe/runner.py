@@ -20,7 +20,6 @@ import os
 from dataclasses import dataclass
 
 from .errors import ScenarioError
-from .output.writer import FrameWriter, command_line, now_iso
 
 
 @dataclass
@@ -141,6 +140,8 @@ def _restart_info(restart, scenario, out, append, allow_changes):
         return info, None, RunResult(None, os.path.abspath(out), nothing_to_do=(
             f"'{out}' is a finished run (status complete, t = {info.time:.6g} >= end_time {end:g}); "
             f"nothing to do, the file is unchanged"))
+    from .output.writer import command_line, now_iso
+
     history = f"{now_iso()}: restarted from frame {info.frame} (t = {info.time:.9g}, step {info.step}) " \
               f"of '{os.path.basename(restart)}' by {command_line()}"
     if info.changes:
@@ -151,8 +152,23 @@ def _restart_info(restart, scenario, out, append, allow_changes):
 def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, progress=None,
                  restart=None, overwrite=False, allow_changes=False) -> RunResult:
     """Build and run a scenario; with ``restart`` continue from that file's last complete frame
-    (appending to it, unless ``output`` names another file)."""
+    (appending to it, unless ``output`` names another file).
+
+    ``progress`` is the step callback of :meth:`Simulation.run`; one that also has the methods of a
+    compile reporter (``loops``, ``loops_done``, ``compiling_function``: the command line's
+    :class:`sphframe.cli.progress.RunReporter`) is installed as such for the build and the run."""
+    if progress is not None and hasattr(progress, "loops"):
+        from .compile.progress import reporting
+
+        with reporting(progress):
+            return _run_scenario(path, output, overrides, max_steps, threads, progress, restart, overwrite,
+                                 allow_changes)
+    return _run_scenario(path, output, overrides, max_steps, threads, progress, restart, overwrite, allow_changes)
+
+
+def _run_scenario(path, output, overrides, max_steps, threads, progress, restart, overwrite, allow_changes):
     from .output.lock import OutputLock, describe_holder, holder_if_locked
+    from .output.writer import FrameWriter
     from .scenario.load import load_scenario
 
     check_threads(threads)  # before the (slow) build: a bad --threads fails at once
@@ -179,6 +195,8 @@ def run_scenario(path, output=None, overrides=(), max_steps=None, threads=None, 
                   f"({describe_holder(lock.stale)})", file=sys.stderr)
         from .scenario.build import build_simulation
 
+        if threads is not None:  # before the build: it compiles the loops for this thread count
+            scenario.run.threads = threads
         sim = build_simulation(scenario, resolved, source=str(path))
         # after the build, so that a mistake in the scenario is reported first (the lock is already held)
         if not append and os.path.exists(out) and not overwrite:

@@ -99,6 +99,14 @@ class _CachedList:
 
 @dataclass
 class RunStats:
+    """Counters and times of a run; :meth:`as_attrs` is what the output's global attributes hold.
+
+    ``loop_time`` is the time of the step loop *without* the time numba spent compiling inside it
+    (``compile_time``: on a first run, sphframe's own functions compile during the first step), so
+    that the throughput figures measure the computation.  The time loop adds each interval it
+    measured as ``loop_time += now - start``; the assignment takes out the compile time inside
+    ``[now - added, now]``, from the process's compile clock (:mod:`sphframe.compile.progress`)."""
+
     steps: int = 0
     evaluations: int = 0
     pair_interactions: int = 0
@@ -106,15 +114,31 @@ class RunStats:
     loop_time: float = 0.0
     first_step_wall: float | None = None
     build_time: float = 0.0
+    compile_time: float = 0.0
+
+    def __setattr__(self, name, value):
+        if name == "loop_time" and "loop_time" in self.__dict__:
+            added = value - self.__dict__["loop_time"]
+            if added > 0:
+                from .compile.progress import seconds_within
+
+                now = _time.perf_counter()
+                c = min(added, seconds_within(now - added, now))
+                object.__setattr__(self, "compile_time", self.compile_time + c)
+                value -= c
+        object.__setattr__(self, name, value)
 
     def as_attrs(self, n_particles: int) -> dict:
+        """The run statistics as netCDF attributes: counts as 64-bit integers (the pair count of a long
+        run passes 2**31), times in seconds, throughputs per second of ``loop_time`` (compiling excluded)."""
         wt = max(self.loop_time, 1e-300)
         return {
-            "run_steps": self.steps,
-            "run_evaluations": self.evaluations,
+            "run_steps": np.int64(self.steps),
+            "run_evaluations": np.int64(self.evaluations),
             "run_wall_time_s": round(self.wall_time, 6),
             "run_loop_time_s": round(self.loop_time, 6),
-            "run_pair_interactions": self.pair_interactions,
+            "run_compile_time_s": round(self.compile_time, 6),
+            "run_pair_interactions": np.int64(self.pair_interactions),
             "run_pair_interactions_per_s": float(self.pair_interactions / wt) if self.loop_time else 0.0,
             "run_particle_steps_per_s": float(n_particles * self.steps / wt) if self.loop_time else 0.0,
         }

@@ -40,43 +40,6 @@ def _fail(exc: BaseException, code: int = 2):
     raise typer.Exit(code)
 
 
-class _Progress:
-    def __init__(self, stream=sys.stderr, every=0.5):
-        self.stream, self.every = stream, every
-        self.last = 0.0
-        self.t0 = time.perf_counter()
-        self.tty = stream.isatty()
-        self.marks = 0
-
-    def __call__(self, sim, end_time, max_steps, steps_here):
-        now = time.perf_counter()
-        frac = sim.time / end_time if end_time else 0.0
-        if max_steps:
-            frac = max(frac, steps_here / max_steps)
-        if self.tty:
-            if now - self.last < self.every:
-                return
-        else:  # a log: one line per 10 %
-            if int(frac * 10) <= self.marks:
-                return
-            self.marks = int(frac * 10)
-        self.last = now
-        el = now - self.t0
-        eta = el * (1 - frac) / frac if frac > 0 else float("nan")
-        msg = (f"t = {sim.time:.5g}/{end_time:g}  step {sim.step}  dt = {sim.dt:.3g}  "
-               f"{100 * frac:5.1f}%  elapsed {el:.1f} s  ETA {eta:.1f} s")
-        if self.tty:
-            self.stream.write("\r" + msg.ljust(100))
-        else:
-            self.stream.write(msg + "\n")
-        self.stream.flush()
-
-    def done(self):
-        if self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
 @app.command()
 def run(
     scenario: str = typer.Argument(..., help="scenario YAML file"),
@@ -92,17 +55,25 @@ def run(
                                        "scenario's physics differs from the file's (recorded in its history)"),
 ):
     """Run a scenario and write its frames to a netCDF file."""
+    from . import early
+
+    if not quiet and not early.announced:  # the entry point did not write the first line
+        early.say(early.line(scenario))
+    early.announced = False
     from ..output.writer import OutputError
     from ..runner import run_scenario
+    from .progress import RunReporter
 
     progress = None
     try:
-        progress = None if quiet else _Progress()
+        progress = None if quiet else RunReporter()
         res = run_scenario(scenario, output=output, overrides=set_, max_steps=max_steps, threads=threads,
                            progress=progress, restart=restart, overwrite=overwrite, allow_changes=allow_changes)
         if progress:
             progress.done()
     except SimulationError as exc:
+        if progress:
+            progress.done()
         typer.echo(f"\nerror: the run failed at {exc}\nThe last good frame was written; the file stays valid.", err=True)
         raise typer.Exit(3)
     except OutputError as exc:
@@ -111,7 +82,13 @@ def run(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(3)
     except SphframeError as exc:
+        if progress:
+            progress.done()
         _fail(exc, getattr(exc, "exit_code", 2))
+    except BaseException:
+        if progress:
+            progress.done()
+        raise
     typer.echo(res.summary())
 
 

@@ -5,7 +5,8 @@
 1. checks every compiled function of every operation (:func:`check_parts`): a numba dispatcher,
    taking the number of arguments the fused loop passes -- before numba sees it;
 2. compiles each fused loop for the argument types of the built simulation (read-only arrays for
-   the fields a loop only reads, see :func:`sphframe.compile.codegen.generate`);
+   the fields a loop only reads, see :func:`sphframe.compile.codegen.generate`), in the variant
+   the run calls: the serial driver when the simulation runs on one thread, else the parallel one;
 3. when a loop fails to compile, compiles each part it calls on its own with the types the loop
    gives it, and raises one :class:`~sphframe.errors.ScenarioError` naming the component, its
    distribution, ``module:function``, the expected signature and numba's first message.
@@ -15,6 +16,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import sys
+import time
 import warnings
 
 import numba
@@ -22,6 +24,7 @@ import numpy as np
 
 from ..errors import ScenarioError
 from . import codegen
+from . import progress
 
 #: the arguments the fused loop passes to each part (then the operation's arrays, then ``c``)
 LEADING = {"pair": ("i", "j", "dx", "r", "w", "dwr"), "init": ("i",), "post": ("i",), "particle": ("i",)}
@@ -109,7 +112,7 @@ def _op_of(sim, ref):
 
 def _attribute(sim, module, name, args, exc, source=None):
     """Find the part that makes loop ``name`` fail to compile; raise a ScenarioError naming it."""
-    jit = getattr(module, "_" + name)
+    jit = getattr(module, "_" + name)  # a driver: its parameters name the arrays the parts receive
     types = dict(zip(inspect.signature(jit.py_func).parameters, (numba.typeof(a) for a in args)))
     for meta in module.PARTS[name]:
         mod, qual = meta["function"].split(":")
@@ -134,17 +137,29 @@ def _attribute(sim, module, name, args, exc, source=None):
 
 def compile_loops(sim, source: str | None = None) -> None:
     """Check the parts, then compile every fused loop of ``sim`` for its argument types; a failure is
-    a ScenarioError (``source``: the scenario file, named in it)."""
+    a ScenarioError (``source``: the scenario file, named in it).  The installed progress reporter
+    (:func:`sphframe.compile.progress.reporting`) is told how many loops must really be compiled
+    (those numba's cache does not hold) before, and the time it took after."""
     check_parts(sim, source)
+    progress.clock()  # from here on the run statistics can leave compile time out
     if numba.config.DISABLE_JIT:  # debugging in Python: nothing to compile
         return
+    jobs = []
     for lp in sim.loops:
         fn = lp.function
         module = sys.modules.get(getattr(fn, "__module__", ""))
         if module is None or not hasattr(module, fn.__name__ + "_args"):
             continue  # not a generated entry point (a test's stand-in)
+        # the driver the run will call (the parallel one only on more than one thread; numba compiles
+        # the other one if a later run asks for it)
+        jobs.append((lp, module, fn, codegen.driver(module, fn.__name__, sim.threads())))
+    rep = progress.reporter()
+    n_pending = progress.pending([j[3] for j in jobs]) if rep is not None else 0
+    if rep is not None:
+        rep.loops(sim, n_pending, len(jobs))
+    t0 = time.perf_counter()
+    for lp, module, fn, jit in jobs:
         args = getattr(module, fn.__name__ + "_args")(*_loop_args(sim, lp))
-        jit = getattr(module, "_" + fn.__name__)
         sig = tuple(numba.typeof(a) for a in args)
         try:
             jit.compile(sig)
@@ -159,3 +174,5 @@ def compile_loops(sim, source: str | None = None) -> None:
                 jit.compile(sig)
             except numba.core.errors.NumbaError as exc2:
                 _attribute(sim, module, fn.__name__, args, exc2, source)
+    if rep is not None:
+        rep.loops_done(sim, n_pending, time.perf_counter() - t0)

@@ -133,7 +133,7 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
         lines += loop_lines
     lines.append(f"PARTS = {parts_meta!r}")
     src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=[
-        "from sphframe.compile.runtime import readonly as _ro"])
+        "from sphframe.compile.runtime import readonly as _ro", "from numba import get_num_threads as _threads"])
     modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
     return src, fingerprint(src, modules), entry_points
 
@@ -179,8 +179,17 @@ def _call(alias, ops: dict, meta: list, item, part, extra="", dx=None) -> list[s
 
 
 def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, call, kf, kdf):
-    """The source lines of one fused loop (compiled ``_loop_k``, entry ``loop_k``, ``loop_k_args``)
-    and its entry point ``(name, fields, operation tags, smoothing-length indices)``."""
+    """The source lines of one fused loop and its entry point ``(name, fields, operation tags,
+    smoothing-length indices)``.
+
+    The work for one particle ``i`` is one compiled function ``_loop_k_body``; two small drivers
+    call it for every particle: ``_loop_k`` (``PARALLEL``, a ``prange``) and ``_loop_k_s``
+    (``JIT``, a plain loop, for runs on one thread).  numba compiles a driver when it is first
+    called, so a single-threaded run never pays for the parallel lowering, and the body and the
+    parts it calls are compiled once, for an ``int64`` particle index, whichever driver runs (a
+    ``prange`` index is unsigned: calling the parts from inside it would compile each part twice).
+    The entry ``loop_k`` (plain Python) makes read-only views of the fields the loop only reads and
+    calls the driver for the current thread count; ``loop_k_args`` returns the driver's arguments."""
     fields_used, w_fields, r_fields = _loop_fields(plan, field_order, ops)
     optags = [item[0] for item in plan.pair_ops + plan.particle_ops]
     consts = [f"C_{t}" for t in optags] + [f"K{k}" for k in plan.hs]
@@ -188,33 +197,38 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     inner = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields] + [f"R_{f}" for f in r_fields]
     inner += consts
     name = f"loop_{plan.index}"
-    lines = []
-    lines.append("@numba.njit(**_PARALLEL)")
-    lines.append(f"def _{name}({', '.join(inner)}):")
-    lines.append("    n = x.shape[0]")
-    if plan.pair_ops:
-        # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
-        # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
-        # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
-        for d in range(dim):
-            if periodic[d]:
-                lines.append(f"    L{d} = box[{d}]")
-                lines.append(f"    IL{d} = 1.0 / box[{d}]")
-    lines.append("    for i in numba.prange(n):")
+    # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
+    # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
+    # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
+    per = [d for d in range(dim) if periodic[d]] if plan.pair_ops else []
+    geo = [f"{p}{d}" for d in per for p in ("L", "IL")]
+    pre = []
+    for d in per:
+        pre.append(f"    L{d} = box[{d}]")
+        pre.append(f"    IL{d} = 1.0 / box[{d}]")
     body = _zero_rates_body(plan, dim)
     if plan.pair_ops:
         body += _pair_body(plan, dim, periodic, kernel_cls, call, kf, kdf)
     body += _particle_body(plan, call)
     if not body:
         body = ["pass"]
-    lines += ["        " + s for s in body]
-    lines.append("")
-    lines.append("")
-    # the entry point: read-only views of the fields this loop only reads, then the compiled loop
+    body_args = ["i"] + inner + geo
+    lines = ["@numba.njit(**_JIT)", f"def _{name}_body({', '.join(body_args)}):"]
+    lines += ["    " + s for s in body]
+    lines += ["", ""]
+    call_body = f"_{name}_body(np.int64(i), {', '.join(inner + geo)})"
+    for suffix, flags, rng in (("", "_PARALLEL", "numba.prange"), ("_s", "_JIT", "range")):
+        lines.append(f"@numba.njit(**{flags})")
+        lines.append(f"def _{name}{suffix}({', '.join(inner)}):")
+        lines += pre
+        lines.append(f"    for i in {rng}(x.shape[0]):")
+        lines.append(f"        {call_body}")
+        lines += ["", ""]
+    # the entry point: read-only views of the fields this loop only reads, then the driver
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
     lines.append(f"def {name}({', '.join(outer)}):")
-    lines.append(f"    return _{name}({', '.join(call_args)})")
+    lines.append(f"    return (_{name} if _threads() > 1 else _{name}_s)({', '.join(call_args)})")
     lines.append("")
     lines.append("")
     lines.append(f"def {name}_args({', '.join(outer)}):")
@@ -222,6 +236,12 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     lines.append("")
     lines.append("")
     return lines, (name, fields_used, optags, list(plan.hs))
+
+
+def driver(module, name: str, threads: int):
+    """The compiled driver of the generated loop ``name`` that a run on ``threads`` threads calls:
+    ``_<name>`` (parallel) or ``_<name>_s`` (one thread)."""
+    return getattr(module, f"_{name}" if threads > 1 else f"_{name}_s")
 
 
 def _zero_rates_body(plan: LoopPlan, dim: int) -> list[str]:

@@ -1,6 +1,8 @@
 """netCDF output, appended frame by frame.
 
-Files are written in the classic 64-bit-offset netCDF format (``NETCDF3_64BIT_OFFSET``) with an
+Files are written in the classic netCDF data model, in its 64-bit-data variant (CDF-5,
+``NETCDF3_64BIT_DATA``: the 64-bit-offset format plus 64-bit integer types, so that counts such as
+``run_pair_interactions`` are stored as int64 instead of being cut to int32), with an
 unlimited ``time`` dimension.  The classic format keeps the record count in the header and only
 appends records, so after every synced frame the file on disk is complete and readable: a run
 killed half-way (even by SIGKILL) leaves every finished frame.  (HDF5-based netCDF-4 files can be
@@ -45,7 +47,7 @@ from .. import __version__
 from ..errors import ScenarioError, SphframeError
 from ..fields import units_string
 
-FORMAT = "NETCDF3_64BIT_OFFSET"
+FORMAT = "NETCDF3_64BIT_DATA"
 #: bytes of spare header space kept in the attribute ``_reserved`` (see the module docstring)
 RESERVE = 16384
 #: fixed width of the ``status`` attribute's reserved room
