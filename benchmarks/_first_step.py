@@ -24,6 +24,8 @@ def main():
     t_first = time.time()
     print(json.dumps({"interpreter_start": T0, "imported": t_import, "built": t_build, "first_step_done": t_first,
                       "first_step_wall": sim.stats.first_step_wall, "build_time": sim.stats.build_time,
+                      # numba's compile time inside the step loop (None for code before RunStats had it)
+                      "compile_time_in_loop": getattr(sim.stats, "compile_time", None),
                       "n": int(sim.n)}))
 
 

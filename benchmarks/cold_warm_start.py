@@ -150,9 +150,10 @@ def cold_first_step(a):
     scen = Path(a.scenario).resolve()
     tmp = Path(tempfile.mkdtemp(prefix="sph_coldfirst_"))
     trees = [("new", None)] + ([("base", Path(a.base_tree).resolve())] if a.base_tree else [])
-    pysph = a.pysph if a.pysph and os.path.exists(a.pysph) else None
-    res = {"scenario": str(scen), "pysph": pysph or f"not available ({a.pysph} does not exist)", "runs": []}
+    res = {"scenario": str(scen), "runs": []}
     for rep in range(a.repeats):
+        pysph = a.pysph if a.pysph and os.path.exists(a.pysph) else None  # (it may be built meanwhile)
+        res["pysph"] = pysph or f"not available ({a.pysph} did not exist when measured)"
         order = trees if rep % 2 == 0 else trees[::-1]
         for label, tree in order:
             for kind in ("api", "cli"):

@@ -182,12 +182,12 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     """The source lines of one fused loop and its entry point ``(name, fields, operation tags,
     smoothing-length indices)``.
 
-    The work for one particle ``i`` is one compiled function ``_loop_k_body``; two small drivers
-    call it for every particle: ``_loop_k`` (``PARALLEL``, a ``prange``) and ``_loop_k_s``
-    (``JIT``, a plain loop, for runs on one thread).  numba compiles a driver when it is first
-    called, so a single-threaded run never pays for the parallel lowering, and the body and the
-    parts it calls are compiled once, for an ``int64`` particle index, whichever driver runs (a
-    ``prange`` index is unsigned: calling the parts from inside it would compile each part twice).
+    Two compiled drivers run the same body for every particle: ``_loop_k`` (``PARALLEL``, a
+    ``prange``) and ``_loop_k_s`` (``JIT``, a plain loop, for runs on one thread).  numba compiles
+    a driver when it is first called, so a single-threaded run never pays for the parallel
+    lowering.  The parallel driver converts its particle index to ``int64`` before the body: a
+    ``prange`` index is unsigned in the parallel lowering, and numba would otherwise compile every
+    part twice (once for the ``int64`` of its first typing, once for ``uint64``).
     The entry ``loop_k`` (plain Python) makes read-only views of the fields the loop only reads and
     calls the driver for the current thread count; ``loop_k_args`` returns the driver's arguments."""
     fields_used, w_fields, r_fields = _loop_fields(plan, field_order, ops)
@@ -201,7 +201,6 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
     # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
     per = [d for d in range(dim) if periodic[d]] if plan.pair_ops else []
-    geo = [f"{p}{d}" for d in per for p in ("L", "IL")]
     pre = []
     for d in per:
         pre.append(f"    L{d} = box[{d}]")
@@ -212,17 +211,16 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     body += _particle_body(plan, call)
     if not body:
         body = ["pass"]
-    body_args = ["i"] + inner + geo
-    lines = ["@numba.njit(**_JIT)", f"def _{name}_body({', '.join(body_args)}):"]
-    lines += ["    " + s for s in body]
-    lines += ["", ""]
-    call_body = f"_{name}_body(np.int64(i), {', '.join(inner + geo)})"
-    for suffix, flags, rng in (("", "_PARALLEL", "numba.prange"), ("_s", "_JIT", "range")):
+    lines = []
+    # the same body in both drivers; the parallel one converts its (unsigned) prange index to int64
+    # first, so that the parts are compiled for the signature the serial typing gave them
+    for suffix, flags, head in (("", "_PARALLEL", ["    for ii in numba.prange(x.shape[0]):", "        i = np.int64(ii)"]),
+                                ("_s", "_JIT", ["    for i in range(x.shape[0]):"])):
         lines.append(f"@numba.njit(**{flags})")
         lines.append(f"def _{name}{suffix}({', '.join(inner)}):")
         lines += pre
-        lines.append(f"    for i in {rng}(x.shape[0]):")
-        lines.append(f"        {call_body}")
+        lines += head
+        lines += ["        " + s for s in body]
         lines += ["", ""]
     # the entry point: read-only views of the fields this loop only reads, then the driver
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
