@@ -150,13 +150,14 @@ def cold_first_step(a):
     scen = Path(a.scenario).resolve()
     tmp = Path(tempfile.mkdtemp(prefix="sph_coldfirst_"))
     trees = [("new", None)] + ([("base", Path(a.base_tree).resolve())] if a.base_tree else [])
+    trees += [(lab, Path(d).resolve()) for lab, _, d in (t.partition("=") for t in a.tree)]
     res = {"scenario": str(scen), "runs": []}
     for rep in range(a.repeats):
         pysph = a.pysph if a.pysph and os.path.exists(a.pysph) else None  # (it may be built meanwhile)
         res["pysph"] = pysph or f"not available ({a.pysph} did not exist when measured)"
         order = trees if rep % 2 == 0 else trees[::-1]
         for label, tree in order:
-            for kind in ("api", "cli"):
+            for kind in a.kinds:
                 d = tmp / f"{label}_{kind}_{rep}"
                 d.mkdir()
                 la = load_average()
@@ -207,6 +208,8 @@ def main(argv=None):
     ap.add_argument("--cold-first-step", action="store_true", help="the issue-14 cold start: see the docstring")
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "drop_formation.yaml"))
     ap.add_argument("--base-tree", default=None, help="a checkout of the baseline sphframe (first on PYTHONPATH)")
+    ap.add_argument("--tree", action="append", default=[], help="LABEL=DIR: one more checkout to measure")
+    ap.add_argument("--kinds", nargs="+", default=["api", "cli"], choices=["api", "cli"])
     ap.add_argument("--pysph", default="/work/venv-pysph/bin/pysph")
     ap.add_argument("--name", default=None, help="results file name (benchmarks/results/NAME.*)")
     a = ap.parse_args(argv)

@@ -5,8 +5,7 @@
 1. checks every compiled function of every operation (:func:`check_parts`): a numba dispatcher,
    taking the number of arguments the fused loop passes -- before numba sees it;
 2. compiles each fused loop for the argument types of the built simulation (read-only arrays for
-   the fields a loop only reads, see :func:`sphframe.compile.codegen.generate`), in the variant
-   the run calls: the serial driver when the simulation runs on one thread, else the parallel one;
+   the fields a loop only reads, see :func:`sphframe.compile.codegen.generate`);
 3. when a loop fails to compile, compiles each part it calls on its own with the types the loop
    gives it, and raises one :class:`~sphframe.errors.ScenarioError` naming the component, its
    distribution, ``module:function``, the expected signature and numba's first message.
@@ -150,8 +149,6 @@ def compile_loops(sim, source: str | None = None) -> None:
         module = sys.modules.get(getattr(fn, "__module__", ""))
         if module is None or not hasattr(module, fn.__name__ + "_args"):
             continue  # not a generated entry point (a test's stand-in)
-        # the driver the run will call (the parallel one only on more than one thread; numba compiles
-        # the other one if a later run asks for it)
         jobs.append((lp, module, fn, codegen.driver(module, fn.__name__, sim.threads())))
     rep = progress.reporter()
     n_pending = progress.pending([j[3] for j in jobs]) if rep is not None else 0

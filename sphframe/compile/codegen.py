@@ -133,7 +133,7 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
         lines += loop_lines
     lines.append(f"PARTS = {parts_meta!r}")
     src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=[
-        "from sphframe.compile.runtime import readonly as _ro", "from numba import get_num_threads as _threads"])
+        "from sphframe.compile.runtime import readonly as _ro"])
     modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
     return src, fingerprint(src, modules), entry_points
 
@@ -182,14 +182,14 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     """The source lines of one fused loop and its entry point ``(name, fields, operation tags,
     smoothing-length indices)``.
 
-    Two compiled drivers run the same body for every particle: ``_loop_k`` (``PARALLEL``, a
-    ``prange``) and ``_loop_k_s`` (``JIT``, a plain loop, for runs on one thread).  numba compiles
-    a driver when it is first called, so a single-threaded run never pays for the parallel
-    lowering.  The parallel driver converts its particle index to ``int64`` before the body: a
-    ``prange`` index is unsigned in the parallel lowering, and numba would otherwise compile every
-    part twice (once for the ``int64`` of its first typing, once for ``uint64``).
+    The compiled loop ``_loop_k`` (``PARALLEL``, a ``prange`` over the particles) converts its
+    particle index to ``int64`` before the body: a ``prange`` index is unsigned in numba's parallel
+    lowering, and numba would otherwise compile every part twice (once for the ``int64`` of the
+    loop's first typing, once for ``uint64``).  (A serial variant for one-thread runs, which would
+    skip the parallel lowering at compile time, was measured and left out: see docs/performance.md,
+    "Cold start and start-up messages".)
     The entry ``loop_k`` (plain Python) makes read-only views of the fields the loop only reads and
-    calls the driver for the current thread count; ``loop_k_args`` returns the driver's arguments."""
+    calls ``_loop_k``; ``loop_k_args`` returns its arguments."""
     fields_used, w_fields, r_fields = _loop_fields(plan, field_order, ops)
     optags = [item[0] for item in plan.pair_ops + plan.particle_ops]
     consts = [f"C_{t}" for t in optags] + [f"K{k}" for k in plan.hs]
@@ -211,22 +211,18 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     body += _particle_body(plan, call)
     if not body:
         body = ["pass"]
-    lines = []
-    # the same body in both drivers; the parallel one converts its (unsigned) prange index to int64
-    # first, so that the parts are compiled for the signature the serial typing gave them
-    for suffix, flags, head in (("", "_PARALLEL", ["    for ii in numba.prange(x.shape[0]):", "        i = np.int64(ii)"]),
-                                ("_s", "_JIT", ["    for i in range(x.shape[0]):"])):
-        lines.append(f"@numba.njit(**{flags})")
-        lines.append(f"def _{name}{suffix}({', '.join(inner)}):")
-        lines += pre
-        lines += head
-        lines += ["        " + s for s in body]
-        lines += ["", ""]
+    # the prange index is unsigned in numba's parallel lowering; converting it to int64 first makes
+    # the parts compiled for the signature the first typing gave them (else each part twice)
+    lines = ["@numba.njit(**_PARALLEL)", f"def _{name}({', '.join(inner)}):"]
+    lines += pre
+    lines += ["    for ii in numba.prange(x.shape[0]):", "        i = np.int64(ii)"]
+    lines += ["        " + s for s in body]
+    lines += ["", ""]
     # the entry point: read-only views of the fields this loop only reads, then the driver
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
     lines.append(f"def {name}({', '.join(outer)}):")
-    lines.append(f"    return (_{name} if _threads() > 1 else _{name}_s)({', '.join(call_args)})")
+    lines.append(f"    return _{name}({', '.join(call_args)})")
     lines.append("")
     lines.append("")
     lines.append(f"def {name}_args({', '.join(outer)}):")
@@ -236,10 +232,10 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     return lines, (name, fields_used, optags, list(plan.hs))
 
 
-def driver(module, name: str, threads: int):
-    """The compiled driver of the generated loop ``name`` that a run on ``threads`` threads calls:
-    ``_<name>`` (parallel) or ``_<name>_s`` (one thread)."""
-    return getattr(module, f"_{name}" if threads > 1 else f"_{name}_s")
+def driver(module, name: str, threads: int = 1):
+    """The compiled function the entry ``name`` of a generated module calls (``_<name>``; the
+    same for every thread count)."""
+    return getattr(module, f"_{name}")
 
 
 def _zero_rates_body(plan: LoopPlan, dim: int) -> list[str]:

@@ -1,8 +1,8 @@
 """What ``sphframe run`` says at start-up and while compiling; run statistics without compile time;
-counts stored as 64-bit integers; the loops compiled once, in the variant the run calls.
+counts stored as 64-bit integers; each part of a fused loop compiled for one index type.
 
-One subprocess test compiles the two fused loops of a 10 x 10 Taylor-Green scene into a fresh
-cache (a few seconds); the others reuse one in-process build of that scene.
+Two tests compile the two fused loops of a 10 x 10 Taylor-Green scene into a fresh cache (one in a
+subprocess); the others reuse one in-process build of that scene.
 """
 from __future__ import annotations
 
@@ -101,35 +101,34 @@ def test_counts_are_written_as_64_bit_integers(small_sim, tmp_path):
     assert "run_compile_time_s" in attrs
 
 
-# -- one compile per loop, in the variant the run calls ------------------------------------------------
-def test_a_single_thread_run_compiles_only_the_serial_driver_and_the_parallel_one_agrees(small_sim):
-    from sphframe.compile import codegen
+# -- each part compiled once ------------------------------------------------------------------------------
+def test_the_fused_loop_calls_every_part_with_an_int64_index_only(tmp_path, monkeypatch):
+    """numba's parallel lowering makes a prange index unsigned: a part called with it was compiled a
+    second time, for uint64 (the loop's first typing had asked for int64).  Compiled in a fresh loop
+    cache, every part the loop calls is typed (compiled or loaded) for an int64 index only."""
+    import importlib
 
-    sim = small_sim
-    assert sim.threads() == 1
-    lp = sim.loops[-1]
-    mod = sys.modules[lp.function.__module__]
-    name = lp.function.__name__
-    serial, parallel = getattr(mod, f"_{name}_s"), getattr(mod, f"_{name}")
-    assert codegen.driver(mod, name, 1) is serial and codegen.driver(mod, name, 2) is parallel
-    assert len(serial.signatures) == 1
-    assert not parallel.signatures  # never compiled (nor loaded) on one thread
-    # the parallel driver computes the same bits (it calls the same compiled body)
-    f = sim.fields
-    start, idx = sim.neighbours(lp.cutoff)
-    driver_args = getattr(mod, f"{name}_args")(f["x"], sim.box, start, idx, *[f[k] for k in lp.field_names],
-                                               *lp.const_args)
-    saved = {k: f[k].copy() for k in lp.field_names}
-    out = []
-    for which in (serial, parallel):
-        for k, a in saved.items():
-            f[k][...] = a  # the same inputs (a pair loop after the first accumulates into its rates)
-        which(*driver_args)
-        out.append({k: f[k].copy() for k in lp.field_names})
-    for k, a in saved.items():
-        f[k][...] = a
-    assert any(not np.array_equal(out[0][k], saved[k]) for k in lp.field_names)  # the loop wrote something
-    assert all(np.array_equal(out[0][k], out[1][k]) for k in lp.field_names)
+    from sphframe.compile import codegen
+    from sphframe.scenario.build import build_from_file
+
+    monkeypatch.setenv("SPHFRAME_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(codegen, "_root", None)
+    for name in [m for m in sys.modules if m.startswith("sphframe_loops_")]:
+        monkeypatch.delitem(sys.modules, name)  # so that this build compiles its loops here
+    sim = build_from_file(TG, SMALL)
+    mod = sys.modules[sim.loops[-1].function.__module__]
+    import numba
+
+    seen = 0
+    for name, metas in mod.PARTS.items():
+        for meta in metas:
+            m, q = meta["function"].split(":")
+            part = getattr(importlib.import_module(m), q)
+            assert part.signatures, meta["function"]  # typed by the loop's compile
+            first = {sig[0] for sig in part.signatures}
+            assert first == {numba.int64}, (meta["function"], first)
+            seen += 1
+    assert seen >= 3
 
 
 # -- the first line, before the compile, flushed into a pipe --------------------------------------------
