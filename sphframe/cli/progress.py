@@ -124,7 +124,7 @@ class RunReporter:
         if self.in_loops or self.helpers_said:
             return
         self.helpers_said = True
-        self.say(f"compiling the other functions the run calls (first run; cached afterwards), from {name}")
+        self.say(f"compiling functions the scene needs (first run; cached afterwards), starting with {name}")
 
     # -- the steps (Simulation.run's progress callback) -------------------------------------------
     def __call__(self, sim, end_time, max_steps, steps_here):
