@@ -195,8 +195,6 @@ def _run_scenario(path, output, overrides, max_steps, threads, progress, restart
                   f"({describe_holder(lock.stale)})", file=sys.stderr)
         from .scenario.build import build_simulation
 
-        if threads is not None:  # before the build: it compiles the loops for this thread count
-            scenario.run.threads = threads
         sim = build_simulation(scenario, resolved, source=str(path))
         # after the build, so that a mistake in the scenario is reported first (the lock is already held)
         if not append and os.path.exists(out) and not overwrite:

@@ -111,7 +111,7 @@ def _op_of(sim, ref):
 
 def _attribute(sim, module, name, args, exc, source=None):
     """Find the part that makes loop ``name`` fail to compile; raise a ScenarioError naming it."""
-    jit = getattr(module, "_" + name)  # a driver: its parameters name the arrays the parts receive
+    jit = getattr(module, "_" + name)
     types = dict(zip(inspect.signature(jit.py_func).parameters, (numba.typeof(a) for a in args)))
     for meta in module.PARTS[name]:
         mod, qual = meta["function"].split(":")
@@ -149,7 +149,7 @@ def compile_loops(sim, source: str | None = None) -> None:
         module = sys.modules.get(getattr(fn, "__module__", ""))
         if module is None or not hasattr(module, fn.__name__ + "_args"):
             continue  # not a generated entry point (a test's stand-in)
-        jobs.append((lp, module, fn, codegen.driver(module, fn.__name__, sim.threads())))
+        jobs.append((lp, module, fn, getattr(module, "_" + fn.__name__)))
     rep = progress.reporter()
     n_pending = progress.pending([j[3] for j in jobs]) if rep is not None else 0
     if rep is not None:

@@ -218,7 +218,7 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     lines += ["    for ii in numba.prange(x.shape[0]):", "        i = np.int64(ii)"]
     lines += ["        " + s for s in body]
     lines += ["", ""]
-    # the entry point: read-only views of the fields this loop only reads, then the driver
+    # the entry point: read-only views of the fields this loop only reads, then the compiled loop
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
     lines.append(f"def {name}({', '.join(outer)}):")
@@ -230,12 +230,6 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     lines.append("")
     lines.append("")
     return lines, (name, fields_used, optags, list(plan.hs))
-
-
-def driver(module, name: str, threads: int = 1):
-    """The compiled function the entry ``name`` of a generated module calls (``_<name>``; the
-    same for every thread count)."""
-    return getattr(module, f"_{name}")
 
 
 def _zero_rates_body(plan: LoopPlan, dim: int) -> list[str]:

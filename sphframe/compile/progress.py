@@ -9,7 +9,7 @@ Two pieces, both fed by numba's own event system (``numba.core.event``):
   statistics and the progress ETA can leave it out (``RunStats.loop_time``, ``sphframe run``).
 * a *reporter* (:func:`reporting`): an object the command line installs for the length of a run.
   :func:`sphframe.compile.check.compile_loops` tells it, before compiling, how many fused loops must
-  really be compiled (:func:`pending`: a loop whose driver has an entry in numba's cache index is
+  really be compiled (:func:`pending`: a loop that has an entry in numba's cache index is
   loaded, not compiled) and when they are done; and a listener on ``numba:compile`` (fired only for
   a real compilation, never for a cache hit) tells it of every function compiled at any other time
   (sphframe's own functions on a first run after installation: the neighbour search, the integrator).
@@ -149,5 +149,5 @@ def is_cached(dispatcher) -> bool:
 
 
 def pending(drivers) -> int:
-    """How many of the compiled ``drivers`` numba will really compile (not in memory, not cached)."""
+    """How many of the compiled functions ``drivers`` numba will really compile (not in memory, not cached)."""
     return sum(1 for d in drivers if not getattr(d, "signatures", None) and not is_cached(d))

@@ -138,11 +138,10 @@ def test_generated_calls_name_their_component(tmp_path):
     assert "# equation of state 'tait' (distribution 'sphframe'): particle" in src
     # the declared reads reach the parts read-only: pressure_gradient reads rho and p, writes dvdt
     assert re.search(r"_o\d+_pair\d+\(i, j, dxt, r, w0, dwr0, R_m, R_rho, R_p, F_dvdt, C_o\d+\)", src), src
-    # and the loop compiled once, at build time, for exactly the types the run passes, in the variant
-    # the run calls (the serial driver on one thread)
+    # and the loop compiled once, at build time, for exactly the types the run passes
     sim.run(max_steps=2)
     mod = sys.modules[sim.loops[-1].function.__module__]
-    assert len(codegen.driver(mod, sim.loops[-1].function.__name__, sim.threads()).signatures) == 1
+    assert len(getattr(mod, "_" + sim.loops[-1].function.__name__).signatures) == 1
 
 
 def test_cache_info_and_clear(fresh_cache):
