@@ -15,6 +15,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import sys
+import time
 import warnings
 
 import numba
@@ -22,6 +23,7 @@ import numpy as np
 
 from ..errors import ScenarioError
 from . import codegen
+from . import progress
 
 #: the arguments the fused loop passes to each part (then the operation's arrays, then ``c``)
 LEADING = {"pair": ("i", "j", "dx", "r", "w", "dwr"), "init": ("i",), "post": ("i",), "particle": ("i",)}
@@ -134,17 +136,27 @@ def _attribute(sim, module, name, args, exc, source=None):
 
 def compile_loops(sim, source: str | None = None) -> None:
     """Check the parts, then compile every fused loop of ``sim`` for its argument types; a failure is
-    a ScenarioError (``source``: the scenario file, named in it)."""
+    a ScenarioError (``source``: the scenario file, named in it).  The installed progress reporter
+    (:func:`sphframe.compile.progress.reporting`) is told how many loops must really be compiled
+    (those numba's cache does not hold) before, and the time it took after."""
     check_parts(sim, source)
+    progress.clock()  # from here on the run statistics can leave compile time out
     if numba.config.DISABLE_JIT:  # debugging in Python: nothing to compile
         return
+    jobs = []
     for lp in sim.loops:
         fn = lp.function
         module = sys.modules.get(getattr(fn, "__module__", ""))
         if module is None or not hasattr(module, fn.__name__ + "_args"):
             continue  # not a generated entry point (a test's stand-in)
+        jobs.append((lp, module, fn, getattr(module, "_" + fn.__name__)))
+    rep = progress.reporter()
+    n_pending = progress.pending([j[3] for j in jobs]) if rep is not None else 0
+    if rep is not None:
+        rep.loops(sim, n_pending, len(jobs))
+    t0 = time.perf_counter()
+    for lp, module, fn, jit in jobs:
         args = getattr(module, fn.__name__ + "_args")(*_loop_args(sim, lp))
-        jit = getattr(module, "_" + fn.__name__)
         sig = tuple(numba.typeof(a) for a in args)
         try:
             jit.compile(sig)
@@ -159,3 +171,5 @@ def compile_loops(sim, source: str | None = None) -> None:
                 jit.compile(sig)
             except numba.core.errors.NumbaError as exc2:
                 _attribute(sim, module, fn.__name__, args, exc2, source)
+    if rep is not None:
+        rep.loops_done(sim, n_pending, time.perf_counter() - t0)

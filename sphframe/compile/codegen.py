@@ -179,8 +179,17 @@ def _call(alias, ops: dict, meta: list, item, part, extra="", dx=None) -> list[s
 
 
 def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, call, kf, kdf):
-    """The source lines of one fused loop (compiled ``_loop_k``, entry ``loop_k``, ``loop_k_args``)
-    and its entry point ``(name, fields, operation tags, smoothing-length indices)``."""
+    """The source lines of one fused loop and its entry point ``(name, fields, operation tags,
+    smoothing-length indices)``.
+
+    The compiled loop ``_loop_k`` (``PARALLEL``, a ``prange`` over the particles) converts its
+    particle index to ``int64`` before the body: a ``prange`` index is unsigned in numba's parallel
+    lowering, and numba would otherwise compile every part twice (once for the ``int64`` of the
+    loop's first typing, once for ``uint64``).  (A serial variant for one-thread runs, which would
+    skip the parallel lowering at compile time, was measured and left out: see docs/performance.md,
+    "Cold start and start-up messages".)
+    The entry ``loop_k`` (plain Python) makes read-only views of the fields the loop only reads and
+    calls ``_loop_k``; ``loop_k_args`` returns its arguments."""
     fields_used, w_fields, r_fields = _loop_fields(plan, field_order, ops)
     optags = [item[0] for item in plan.pair_ops + plan.particle_ops]
     consts = [f"C_{t}" for t in optags] + [f"K{k}" for k in plan.hs]
@@ -188,28 +197,27 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     inner = ["x", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields] + [f"R_{f}" for f in r_fields]
     inner += consts
     name = f"loop_{plan.index}"
-    lines = []
-    lines.append("@numba.njit(**_PARALLEL)")
-    lines.append(f"def _{name}({', '.join(inner)}):")
-    lines.append("    n = x.shape[0]")
-    if plan.pair_ops:
-        # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
-        # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
-        # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
-        for d in range(dim):
-            if periodic[d]:
-                lines.append(f"    L{d} = box[{d}]")
-                lines.append(f"    IL{d} = 1.0 / box[{d}]")
-    lines.append("    for i in numba.prange(n):")
+    # minimum image by a multiplication with 1/L: rint(dx * (1/L)) can differ from
+    # rint(dx / L) only where dx / L is within an ulp of a half-integer, i.e. for pairs
+    # half a box apart (wrapped positions), which lie beyond any cut-off (L >= 2 cut-off)
+    per = [d for d in range(dim) if periodic[d]] if plan.pair_ops else []
+    pre = []
+    for d in per:
+        pre.append(f"    L{d} = box[{d}]")
+        pre.append(f"    IL{d} = 1.0 / box[{d}]")
     body = _zero_rates_body(plan, dim)
     if plan.pair_ops:
         body += _pair_body(plan, dim, periodic, kernel_cls, call, kf, kdf)
     body += _particle_body(plan, call)
     if not body:
         body = ["pass"]
+    # the prange index is unsigned in numba's parallel lowering; converting it to int64 first makes
+    # the parts compiled for the signature the first typing gave them (else each part twice)
+    lines = ["@numba.njit(**_PARALLEL)", f"def _{name}({', '.join(inner)}):"]
+    lines += pre
+    lines += ["    for ii in numba.prange(x.shape[0]):", "        i = np.int64(ii)"]
     lines += ["        " + s for s in body]
-    lines.append("")
-    lines.append("")
+    lines += ["", ""]
     # the entry point: read-only views of the fields this loop only reads, then the compiled loop
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
