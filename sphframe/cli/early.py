@@ -98,12 +98,20 @@ def say(text: str, stream=None) -> None:
         pass
 
 
+def _first_rank() -> bool:
+    """False on every rank but the first of an MPI launch (``mpiexec -n N``: one line, not N)."""
+    for var in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"):
+        if os.environ.get(var, "0") not in ("", "0"):
+            return False
+    return True
+
+
 def announce(argv=None) -> bool:
     """Write the first line of a ``sphframe run`` (see the module docstring); True if written."""
     global announced
     argv = sys.argv if argv is None else argv
     path = scenario_argument(argv)
-    if path is None or not os.path.isfile(path):
+    if path is None or not os.path.isfile(path) or not _first_rank():
         return False
     say(line(path))
     announced = True
