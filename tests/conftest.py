@@ -1,10 +1,44 @@
 import os
 import pathlib
+import subprocess
+import sys
+import warnings
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
+
+# Compiled by the warm-up below: the two scenes most tests build (the tg_small fixture's Taylor-Green and
+# the seed's drop in miniature), a few steps each, so that sphframe's shared numba functions (list build,
+# integrator updates, guard, kernels, EOS) and the two most used fused loops are in the on-disk caches.
+_WARM_UP = f"""
+from sphframe.scenario.build import build_from_file
+S = {str(SCENARIOS)!r}
+build_from_file(S + "/taylor_green_2d.yaml", ["particles.0.initial_condition.n_per_side=20", "kernel.h=0.05"]
+                ).run(max_steps=3)
+build_from_file(S + "/drop_formation.yaml", ["particles.0.initial_condition.n_per_side=16",
+                "particles.0.initial_condition.side=11.25"]).run(max_steps=3, end_time=1e9)
+"""
+
+
+def pytest_configure(config):
+    """With pytest-xdist (``-n auto``): compile the shared functions once, before the workers start.
+
+    The workers share the on-disk caches (``SPHFRAME_CACHE_DIR`` and numba's), as concurrent runs of
+    sphframe do: a generated module is written atomically, and numba writes its cache files atomically.
+    What stays unsafe is two processes adding *different* signatures of one cached function at the same
+    moment: both pick the same data file name, and one index can end up naming the other's data.  With a
+    cold cache every worker starts by compiling the same helpers, so they are compiled here first, in one
+    process (it costs the time the first worker would have spent on them anyway).
+    """
+    if getattr(config, "workerinput", None) is not None:
+        return  # a worker: the controller did it
+    if not getattr(config.option, "numprocesses", None) or getattr(config.option, "dist", "no") == "no":
+        return
+    r = subprocess.run([sys.executable, "-c", _WARM_UP], capture_output=True, text=True, env=dict(os.environ))
+    if r.returncode != 0:  # the tests report the problem itself; here only the warm-up is lost
+        warnings.warn(f"sphframe test warm-up failed ({r.returncode}): {r.stderr[-2000:]}")
 
 
 @pytest.fixture

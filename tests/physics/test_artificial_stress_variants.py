@@ -63,11 +63,14 @@ def test_isotropic_compression_gives_monaghans_positive_pressure_term():
 
 
 def test_compressive_zero_keeps_the_tensile_only_code_path():
-    """Default compressive = 0 compiles exactly the functions used before the option existed (bit-identical)."""
-    sim = build_from_file(DROP, SMALL)
+    """Default compressive = 0 compiles exactly the functions used before the option existed (bit-identical).
+
+    The build is planned, not compiled (``compile=False``): the operations and their compiled parts are
+    chosen in planning, and numba would only compile the same functions."""
+    sim = build_from_file(DROP, SMALL, compile=False)
     tensor = next(op for op in sim.ops if op.name == "artificial_stress_tensor")
     assert tensor.compiled().particle is AS._tensor_total
-    sim_c = build_from_file(DROP, SMALL + ["terms.4.compressive=0.01"])
+    sim_c = build_from_file(DROP, SMALL + ["terms.4.compressive=0.01"], compile=False)
     tensor_c = next(op for op in sim_c.ops if op.name == "artificial_stress_tensor")
     assert tensor_c.compiled().particle is AS._tensor_total_c
 

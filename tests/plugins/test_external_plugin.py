@@ -3,10 +3,12 @@ pip, is listed by ``sphframe plugins``, runs in a scenario by name, and passes s
 
 The package below follows docs/plugins.md: a ``pyproject.toml`` with a ``sphframe`` entry point, a
 module of ``@sphframe.hookimpl`` functions, a term and a kernel with module-level njit functions,
-and a test file that uses the ``sphframe_contracts`` fixture.  It is installed into the running
-interpreter's environment (``pip install --no-deps``; without build isolation when setuptools can
-build a wheel offline, else with it, which needs the package index) and uninstalled afterwards.
-Everything that needs the installed plugin runs in a fresh subprocess.
+and a test file that uses the ``sphframe_contracts`` fixture.  It is installed with pip
+(``pip install --no-deps --target DIR``; without build isolation when setuptools can build a wheel
+offline, else with it, which needs the package index) into a folder of its own that the subprocesses
+get on ``PYTHONPATH``: its entry points are found there exactly as in site-packages, and the running
+environment is never changed (so tests running at the same time in other pytest-xdist workers never
+see a half-installed plugin).  Everything that needs the installed plugin runs in a fresh subprocess.
 """
 from __future__ import annotations
 
@@ -211,6 +213,10 @@ NETWORK_ERRORS = ("NewConnectionError", "Network is unreachable", "Temporary fai
                   "Max retries exceeded")
 
 
+#: the folder the plugin is installed into (set by the ``installed`` fixture; on PYTHONPATH in _env())
+TARGET: list[pathlib.Path] = []
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     src = tmp_path_factory.mktemp("ext_plugin") / DIST
@@ -219,7 +225,8 @@ def installed(tmp_path_factory):
         p = src / rel
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_text(textwrap.dedent(text).lstrip())
-    args = ["install", "--no-deps", str(src)]
+    target = tmp_path_factory.mktemp("ext_site")
+    args = ["install", "--no-deps", "--target", str(target), str(src)]
     offline = _can_build_offline()
     if offline:
         args.insert(1, "--no-build-isolation")
@@ -227,20 +234,17 @@ def installed(tmp_path_factory):
     if res.returncode != 0 and not offline and any(e in res.stdout + res.stderr for e in NETWORK_ERRORS):
         pytest.fail("building the plugin needs setuptools>=70.1 (the test extra installs it) or the package index")
     assert res.returncode == 0, res.stdout + res.stderr
+    TARGET[:] = [target]
     where = subprocess.run([sys.executable, "-c", f"import {PACKAGE}, os; print(os.path.dirname({PACKAGE}.__file__))"],
                            capture_output=True, text=True, env=_env(), cwd=str(src.parent))
-    package_dir = pathlib.Path(where.stdout.strip()) if where.returncode == 0 else None
+    assert where.returncode == 0 and pathlib.Path(where.stdout.strip()).resolve().parent == target.resolve(), \
+        where.stdout + where.stderr
     try:
         yield src
     finally:
-        out = _pip("uninstall", "-y", DIST)
-        assert out.returncode == 0, out.stdout + out.stderr
-        # numba's on-disk cache (cache=True) lands in the installed package's __pycache__, which pip
-        # does not know about: remove what is left, if it is only that
-        if package_dir is not None and package_dir.is_dir() and package_dir.name == PACKAGE:
-            left = [p for p in package_dir.rglob("*") if p.is_file()]
-            if all("__pycache__" in p.parts for p in left):
-                shutil.rmtree(package_dir)
+        TARGET[:] = []
+        # the installed files and numba's on-disk cache of them (in the package's __pycache__) go with the folder
+        shutil.rmtree(target, ignore_errors=True)
         shutil.rmtree(src / "build", ignore_errors=True)
 
 
@@ -248,6 +252,8 @@ def _env():
     env = dict(os.environ)
     env.pop("SPHFRAME_DISABLE_PLUGIN_AUTOLOAD", None)
     env.pop("SPHFRAME_BLOCK_PLUGINS", None)
+    if TARGET:
+        env["PYTHONPATH"] = os.pathsep.join([str(TARGET[0])] + [p for p in [env.get("PYTHONPATH")] if p])
     return env
 
 
