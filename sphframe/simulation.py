@@ -15,7 +15,7 @@ from numba import njit, prange
 
 from .compile.flags import JIT, PARALLEL
 from .errors import SimulationError
-from .neighbours.cell_list import build_neighbour_list
+from .neighbours.cell_list import INDEX_DTYPE, build_neighbour_list
 
 
 @njit(**PARALLEL)
@@ -221,6 +221,7 @@ class Simulation:
         if self._pmask.any():  # the skin may not take the list beyond half of a periodic box
             radius = max(cutoff, min(radius, 0.5 * float(self._box[self._pmask].min())))
         self._lists.pop(cutoff, None)  # free the stale list before building its successor (peak memory)
+        c = None  # ... and this reference to it (it held the old list through the build: +312 B/particle)
         start, idx = build_neighbour_list(x, radius, self._lo, self._hi, self._pmask)
         self.list_builds += 1
         self._lists[cutoff] = _CachedList(start, idx, x.copy(), radius)
@@ -238,7 +239,7 @@ class Simulation:
         f = self.fields
         x = f["x"]
         lists = {}
-        empty = (np.zeros(self.n + 1, np.int64), np.zeros(0, np.int64))
+        empty = (np.zeros(self.n + 1, np.int64), np.zeros(0, INDEX_DTYPE))
         for lp in self.loops:
             for b, ready in lp.before:
                 b.prepare(self, ready)

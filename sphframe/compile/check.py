@@ -21,6 +21,7 @@ import numba
 import numpy as np
 
 from ..errors import ScenarioError
+from ..neighbours.cell_list import INDEX_DTYPE
 from . import codegen
 
 #: the arguments the fused loop passes to each part (then the operation's arrays, then ``c``)
@@ -80,7 +81,7 @@ def check_parts(sim, source: str | None = None) -> None:
 
 def _loop_args(sim, lp):
     f = sim.fields
-    start, idx = np.zeros(sim.n + 1, np.int64), np.zeros(0, np.int64)
+    start, idx = np.zeros(sim.n + 1, np.int64), np.zeros(0, INDEX_DTYPE)  # the dtypes of the run's lists
     return (f["x"], sim._box, start, idx, *[f[k] for k in lp.field_names], *lp.const_args)
 
 

@@ -83,6 +83,12 @@ ONE_PASS_ON_ONE_THREAD = True
 
 _METHODS = {"auto": 0, "dense": 1, "sorted": 2}
 
+#: dtype of the neighbour indices ``idx`` (``start`` stays int64: the pair count can pass 2**31).
+#: int32 halves the largest array of a run (36 neighbours per particle in 2D: 144 instead of
+#: 288 B per particle); it limits one list to fewer than 2**31 particles.
+INDEX_DTYPE = np.int32
+MAX_PARTICLES = 2 ** 31 - 1
+
 # The cell of a particle is floor(u), u = x / side + _GRID_SHIFT (periodic axes: measured
 # from lo and wrapped).  The shift (1/pi) keeps lattices whose spacing divides the cut-off off
 # the cell faces.  A computed u can be off by a few ulps of (|x| + |lo| + |hi| + 2 L) / side;
@@ -315,7 +321,7 @@ def _prefix_sum(counts):
         start[i + 1] = start[i] + counts[i]
         maxcount = max(maxcount, counts[i])
     # the scratch holds the neighbours and i itself, plus one slot for the branch-free store
-    return start, np.empty(start[npart], np.int64), maxcount + 2
+    return start, np.empty(start[npart], INDEX_DTYPE), maxcount + 2
 
 
 @njit(**JIT)
@@ -384,15 +390,23 @@ def _one_pass(x, xs, coords, ext, n, per, box, cut2, dense, three, cell_start, s
     nbuf = min(maxocc * ncells, npart) + 2
     start = np.empty(npart + 1, np.int64)
     start[0] = 0
-    idx = np.empty(max(64, min(npart, 256) * nbuf // 4), np.int64)
     buf = np.empty(nbuf, np.int64)
+    # first size of idx: the mean count of a sample spread evenly over the particles, plus 4 %
+    # (growing idx later holds the old and the new array at once: at 10^6 particles that was the
+    # peak memory of a run; the first particles alone, one corner of the domain, are no sample)
+    nsamp = max(1, min(1024, npart // 16))
+    tot = 0
+    for s in range(nsamp):
+        tot += _visit((s * npart) // nsamp, x, xs, coords, ext, n, per, box, cut2, dense, three,
+                      cell_start, skeys, ukeys, order, False, buf) - 1
+    idx = np.empty(max(64, int(1.04 * tot / nsamp * npart) + 2 * nbuf), INDEX_DTYPE)
     w = 0
     for i in range(npart):
         m = _visit(i, x, xs, coords, ext, n, per, box, cut2, dense, three, cell_start, skeys,
                    ukeys, order, True, buf)
         if w + m > idx.shape[0]:  # grow to the size extrapolated from the particles so far
             est = int(1.05 * w / (i + 1) * npart) + 2 * m + 64
-            grown = np.empty(max(est, w + m, (3 * idx.shape[0]) // 2), np.int64)
+            grown = np.empty(max(est, w + m, (3 * idx.shape[0]) // 2), INDEX_DTYPE)
             grown[:w] = idx[:w]
             idx = grown
         _sort_small(buf, m)
@@ -597,7 +611,7 @@ def build_neighbour_list(x, cutoff, lo, hi, periodic, *, method="auto"):
     Returns
     -------
     start : int64 (N + 1,)
-    idx : int64 (M,)
+    idx : int32 (M,) (:data:`INDEX_DTYPE`)
         The neighbours of ``i`` are ``idx[start[i]:start[i + 1]]``: every ``j != i`` with
         minimum-image distance ``< cutoff`` (minimum image ``dx -= L * rint(dx / L)`` on the
         periodic axes only), in ascending order of ``j``.  Each pair appears twice (i->j, j->i).
@@ -623,8 +637,11 @@ def build_neighbour_list(x, cutoff, lo, hi, periodic, *, method="auto"):
                 raise ValueError(
                     f"periodic axis {k} has length {length}, which must be at least twice "
                     f"the neighbour cut-off {cutoff}")
+    if x.shape[0] > MAX_PARTICLES:
+        raise ValueError(f"a neighbour list holds at most {MAX_PARTICLES} particles (int32 indices), "
+                         f"got {x.shape[0]}")
     if x.shape[0] == 0:
-        return np.zeros(1, np.int64), np.empty(0, np.int64)
+        return np.zeros(1, np.int64), np.empty(0, INDEX_DTYPE)
     status, lookup = _setup(x, cutoff, lo, hi, periodic, mcode)
     if status == _NONFINITE:
         raise ValueError("particle positions must be finite (found nan or inf)")

@@ -11,7 +11,7 @@ import numpy as np
 from ..compile import codegen
 from ..components.base import BuildContext
 from ..fields import CORE_FIELDS
-from ..neighbours.cell_list import build_neighbour_list
+from ..neighbours.cell_list import INDEX_DTYPE, build_neighbour_list
 
 
 def make_context(kernel, dim, bounds=None, periodic=None, dp=None) -> BuildContext:
@@ -69,7 +69,7 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True) -> dic
     if comp.pair is not None:
         start, idx = build_neighbour_list(x, kernel.q_max * h, lo, hi, pm)
     else:
-        start, idx = np.zeros(n + 1, np.int64), np.zeros(0, np.int64)
+        start, idx = np.zeros(n + 1, np.int64), np.zeros(0, INDEX_DTYPE)
     consts = tuple(float(v) for v in comp.constants) if comp.constants else (0.0,)
     kargs = [kernel.constants(dim, h)] if comp.pair is not None else []
     try:

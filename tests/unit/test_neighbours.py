@@ -42,7 +42,7 @@ def check(x, cutoff, lo, hi, periodic, methods=METHODS):
     out = None
     for method in methods:
         start, idx = build_neighbour_list(x, cutoff, lo, hi, periodic, method=method)
-        assert start.dtype == np.int64 and idx.dtype == np.int64, method
+        assert start.dtype == np.int64 and idx.dtype == np.int32, method
         assert start.shape == (x.shape[0] + 1,), method
         np.testing.assert_array_equal(start, ref_start, err_msg=method)
         np.testing.assert_array_equal(idx, ref_idx, err_msg=method)
@@ -392,7 +392,7 @@ def test_empty_and_single(dim, n):
         for method in METHODS:
             start, idx = build_neighbour_list(x, 0.1, np.zeros(dim), np.ones(dim), periodic,
                                               method=method)
-            assert start.dtype == np.int64 and idx.dtype == np.int64
+            assert start.dtype == np.int64 and idx.dtype == np.int32
             np.testing.assert_array_equal(start, np.zeros(n + 1, np.int64))
             assert idx.shape == (0,)
             assert pair_count(start) == 0
