@@ -75,9 +75,10 @@ terms: [{name: continuity_density}, {name: pressure_gradient}]
 integrator: {name: leapfrog}
 run: {end_time: 0.01}
 """)
-    r = subprocess.run([sys.executable, "-m", "sphframe.cli", "run", str(src), "-o", str(tmp_path / "s.nc"), "-q"],
-                       capture_output=True, text=True, cwd=tmp_path)
-    assert r.returncode == 0, r.stderr
+    from sphframe.output.writer import FrameWriter
+
+    first = build_from_file(src)  # the stored run, written as `sphframe run` writes it (in-process: faster)
+    first.run(writer=FrameWriter(str(tmp_path / "s.nc"), first))
     import xarray as xr
 
     ds = xr.open_dataset(tmp_path / "s.nc")
@@ -132,10 +133,12 @@ def test_capillary_command_needs_enough_frames(tmp_path):
         .replace("h: 0.02", "h: 0.1")
     sc = tmp_path / "tg.yaml"
     sc.write_text(text)
+    from sphframe.output.writer import FrameWriter
+    from sphframe.scenario.build import build_from_file
+
     out = tmp_path / "tg.nc"
-    r = subprocess.run([sys.executable, "-m", "sphframe.cli", "run", str(sc), "-o", str(out), "-q",
-                        "--set", "run.end_time=0.2"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    sim = build_from_file(sc, ["run.end_time=0.2"])  # the run only makes the file (in-process: faster)
+    sim.run(writer=FrameWriter(str(out), sim))
     r = subprocess.run([sys.executable, "-m", "sphframe.cli", "capillary", str(out)], capture_output=True, text=True)
     assert r.returncode == 2 and "at least 6" in r.stderr and "Traceback" not in r.stderr, r.stderr
 
