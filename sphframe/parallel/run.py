@@ -87,10 +87,12 @@ def _start(comm, sim, target, restart, overwrite, threads):
     else:
         sim.initialise()  # on the full set: the guard's references are the serial ones
 
+    from ..output.writer import FrameWriter
+
     def make_writer():
         if restart is not None and append:
-            return runner.FrameWriter(out, sim, restart_from=restart, frame=frame, history=history)
-        return runner.FrameWriter(out, sim, history=history)
+            return FrameWriter(out, sim, restart_from=restart, frame=frame, history=history)
+        return FrameWriter(out, sim, history=history)
 
     made = {}
     _on_root(comm, lambda: made.update(w=make_writer()))
