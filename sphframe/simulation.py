@@ -10,16 +10,18 @@ import math
 import time as _time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 from .compile.flags import JIT, PARALLEL
 from .errors import SimulationError
 from .neighbours.cell_list import build_neighbour_list
+from .neighbours.order import cell_order, inverse_permutation
 
 
 @njit(**PARALLEL)
-def _max_norm(a):
+def _max_norm_par(a):
     n = a.shape[0]
     best = np.zeros(n)
     for i in prange(n):
@@ -30,8 +32,23 @@ def _max_norm(a):
     return math.sqrt(best.max()) if n else 0.0
 
 
+@njit(**JIT)
+def _max_norm_ser(a):
+    """:func:`_max_norm_par` on one thread, without the temporary array (the same value: a max is exact)."""
+    best = 0.0
+    for i in range(a.shape[0]):
+        s = 0.0
+        for d in range(a.shape[1]):
+            s += a[i, d] * a[i, d]
+        if s > best or s != s:
+            best = s
+            if s != s:
+                break
+    return math.sqrt(best)
+
+
 @njit(**PARALLEL)
-def _max_displacement(x, x0, box, periodic):
+def _max_displacement_par(x, x0, box, periodic):
     n = x.shape[0]
     best = np.zeros(n)
     for i in prange(n):
@@ -46,11 +63,63 @@ def _max_displacement(x, x0, box, periodic):
 
 
 @njit(**JIT)
+def _max_displacement_ser(x, x0, box, periodic):
+    """:func:`_max_displacement_par` on one thread, without the temporary array."""
+    best = 0.0
+    for i in range(x.shape[0]):
+        s = 0.0
+        for d in range(x.shape[1]):
+            e = x[i, d] - x0[i, d]
+            if periodic[d]:
+                e -= box[d] * np.rint(e / box[d])
+            s += e * e
+        if s > best or s != s:
+            best = s
+            if s != s:
+                break
+    return math.sqrt(best)
+
+
+#: below this many particles the reductions of the step (time step, list check) run serially
+PARALLEL_REDUCTION_MIN = 32768
+
+
+def _max_norm(a):
+    """Largest row norm ``max_i |a_i|`` of a (N, dim) array (0 for N = 0; NaN if any row is NaN)."""
+    if a.shape[0] < PARALLEL_REDUCTION_MIN or numba.get_num_threads() == 1:
+        return _max_norm_ser(a)
+    return _max_norm_par(a)
+
+
+def _max_displacement(x, x0, box, periodic):
+    """Largest minimum-image displacement ``max_i |x_i - x0_i|`` (0 for N = 0)."""
+    if x.shape[0] < PARALLEL_REDUCTION_MIN or numba.get_num_threads() == 1:
+        return _max_displacement_ser(x, x0, box, periodic)
+    return _max_displacement_par(x, x0, box, periodic)
+
+
+@njit(**JIT)
 def _first_nonfinite(a):
-    """Row (particle) of the first non-finite entry of ``a`` in C order, or -1 (no temporary mask)."""
+    """Row (particle) of the first non-finite entry of ``a`` in C order, or -1 (no temporary mask).
+
+    Scans blocks of 8 entries with four independent sums of ``a_k * 0`` (0 for a finite entry,
+    NaN for an infinite or NaN one), which the CPU overlaps, and searches a block entry by entry
+    only when its sum is not 0: the same answer as testing every entry in turn.
+    """
     flat = a.reshape(-1)
     per = flat.size // a.shape[0] if a.shape[0] else 1
-    for k in range(flat.size):
+    m = flat.size
+    nb = m - m % 8
+    for b in range(0, nb, 8):
+        s0 = flat[b] * 0.0 + flat[b + 4] * 0.0
+        s1 = flat[b + 1] * 0.0 + flat[b + 5] * 0.0
+        s2 = flat[b + 2] * 0.0 + flat[b + 6] * 0.0
+        s3 = flat[b + 3] * 0.0 + flat[b + 7] * 0.0
+        if (s0 + s1) + (s2 + s3) != 0.0:
+            for k in range(b, b + 8):
+                if not np.isfinite(flat[k]):
+                    return k // per
+    for k in range(nb, m):
         if not np.isfinite(flat[k]):
             return k // per
     return -1
@@ -233,12 +302,70 @@ class Simulation:
                 return self.neighbours(cut)
         return self.neighbours(radius)
 
+    # -- particle order (locality) ------------------------------------------------------------
+    #: with run.reorder: cells, the particles are sorted by cell after this many neighbour-list builds
+    REORDER_EVERY_BUILDS = 8
+    #: global id of the particle in every storage slot while reordered (None: storage is id order)
+    _ids = None
+    _order_builds = None
+    _order_backup = None
+
+    @property
+    def particle_ids(self) -> np.ndarray:
+        """The id of the particle each row of :attr:`fields` holds now (``arange(n)`` unless reordered)."""
+        return np.arange(self.n) if self._ids is None else self._ids.copy()
+
+    def _reorder_allowed(self) -> bool:
+        """``run.reorder: cells``, and nothing holds per-particle state outside :attr:`fields` that a
+        permutation would leave behind: no solid walls, no host-side operations, a built-in integrator,
+        boundaries that never name a particle (periodic, free with ``leave: keep``)."""
+        if getattr(self.scenario.run, "reorder", "none") != "cells" or self.n < 2 or self._solid or self.host_ops:
+            return False
+        if getattr(self.integrator, "name", None) not in ("leapfrog", "runge_kutta", "predictor_corrector"):
+            return False
+        return all(getattr(b, "name", None) == "periodic" or (getattr(b, "name", None) == "free" and getattr(
+            getattr(b, "params", None), "leave", "keep") == "keep") for b in self.boundaries)
+
+    def _maybe_reorder(self) -> None:
+        """At the start of a step: sort the particles by cell if due (first step of a run, after a frame,
+        every :attr:`REORDER_EVERY_BUILDS` list builds).  The cached lists are dropped (rebuilt next)."""
+        if self._order_builds is not None and self.list_builds - self._order_builds < self.REORDER_EVERY_BUILDS:
+            return
+        ok = self.__dict__.get("_reorder_ok")
+        if ok is None:
+            ok = self._reorder_ok = self._reorder_allowed()
+        if not ok:
+            return
+        cuts = [lp.cutoff for lp in self.loops if lp.is_pair]
+        if not cuts:
+            return
+        self._permute(cell_order(self.fields["x"], min(cuts) * (1.0 + self.skin)))
+        self._order_builds = self.list_builds
+
+    def _permute(self, p) -> None:
+        """Reorder the storage: row ``k`` of every per-particle field (and of the step's backup) becomes
+        row ``p[k]``; the ids follow; the neighbour lists are dropped."""
+        n = self.n
+        for group in (self.fields, self._order_backup or {}):
+            for a in group.values():
+                if a.ndim and a.shape[0] == n:
+                    a[...] = a[p]
+        self._ids = p.copy() if self._ids is None else self._ids[p]
+        self._lists.clear()
+
+    def _restore_order(self) -> None:
+        """Put the particles back in id order (before a frame is written, at the end of a run)."""
+        if self._ids is not None:
+            self._permute(inverse_permutation(self._ids))
+            self._ids = None
+            self._order_builds = None
+
     def evaluate(self) -> None:
         """Compute every rate and derived field from the current state."""
         f = self.fields
         x = f["x"]
         lists = {}
-        empty = (np.zeros(self.n + 1, np.int64), np.zeros(0, np.int64))
+        empty = self._empty_list()
         for lp in self.loops:
             for b, ready in lp.before:
                 b.prepare(self, ready)
@@ -253,6 +380,13 @@ class Simulation:
         for b in self._solid:
             b.after_evaluate(self)
         self.stats.evaluations += 1
+
+    def _empty_list(self):
+        """The empty CSR list the particle-only loops get (allocated once per particle count)."""
+        e = self.__dict__.get("_empty")
+        if e is None or e[0].shape[0] != self.n + 1:
+            e = self._empty = (np.zeros(self.n + 1, np.int64), np.zeros(0, np.int64))
+        return e
 
     def after_drift(self) -> None:
         for b in self._post_drift:
@@ -301,10 +435,29 @@ class Simulation:
 
     def check_finite(self) -> None:
         """The blow-up guard: non-finite state, non-positive density, density at or beyond the EOS bound,
-        non-positive temperature where an energy equation runs, a runaway speed, total-energy drift."""
-        for name in list(dict.fromkeys(["x", "v"] + [s for s, _ in self.evolved] + [r for _, r in self.evolved])):
+        non-positive temperature where an energy equation runs, a runaway speed, total-energy drift.
+
+        While the particles are reordered (``run.reorder``), a failure is reported as in id order: the
+        order is restored and the check repeated, so the particle named is its id and the first one found
+        is the one the run without reordering names."""
+        try:
+            self._check_state()
+        except SimulationError:
+            if self._ids is None:
+                raise
+            self._restore_order()
+            self._check_state()
+            raise
+
+    def _check_state(self) -> None:
+        """The checks of :meth:`check_finite`, on the fields in their storage order."""
+        names = self.__dict__.get("_guard_names")
+        if names is None:
+            names = self._guard_names = list(dict.fromkeys(["x", "v"] + [s for s, _ in self.evolved]
+                                                           + [r for _, r in self.evolved]))
+        for name in names:
             a = self.fields[name]
-            i = int(_first_nonfinite(np.ascontiguousarray(a))) if a.size else -1
+            i = int(_first_nonfinite(a if a.flags.c_contiguous else np.ascontiguousarray(a))) if a.size else -1
             if i >= 0:
                 raise SimulationError(
                     f"non-finite {name} ({self.specs[name].description}) at particle {i}: {a[i]!r}; the run is "
@@ -432,6 +585,8 @@ class Simulation:
         try:
             return self._run(end_time, max_steps, writer, progress)
         finally:
+            self._restore_order()  # a reordered storage is never seen outside the time loop
+            self._order_backup = None
             numba.set_num_threads(previous)
 
     def _run(self, end_time, max_steps, writer, progress) -> RunStats:
@@ -449,7 +604,7 @@ class Simulation:
         if out.every is not None:
             k_out = math.floor(self.time / out.every + 1e-9)
             next_out = (k_out + 1) * out.every
-        backup = {k: self.fields[k].copy() for k in self._saved_fields(writer)}
+        backup = self._order_backup = {k: self.fields[k].copy() for k in self._saved_fields(writer)}
         steps_here = 0
         min_dt = self.integrator.params.dt.min
         guard_every = run.guard_every
@@ -460,8 +615,9 @@ class Simulation:
             if writer is not None and writer.frames == 0:
                 self.check_finite()  # a written frame is always a good one
                 checked = self.step
-                writer.write_frame(self)
+                self._write_frame(writer)
             while self.time < end_time * (1 - 1e-12) and (max_steps is None or steps_here < max_steps):
+                self._maybe_reorder()
                 dt = self._next_dt(end_time, next_out, min_dt)
                 for k, a in backup.items():
                     np.copyto(a, self.fields[k])
@@ -476,7 +632,7 @@ class Simulation:
                     if checked != self.step:
                         self.check_finite()
                         checked = self.step
-                    writer.write_frame(self)
+                    self._write_frame(writer)
                 if progress is not None:
                     progress(self, end_time, max_steps, steps_here)
             if checked != self.step:  # the end of a run is checked whatever guard_every says
@@ -492,7 +648,7 @@ class Simulation:
         self.stats.wall_time += _time.perf_counter() - t0
         if writer is not None:
             if writer.last_step != self.step:
-                writer.write_frame(self)
+                self._write_frame(writer)
             writer.finish(self, status="complete")
         return self.stats
 
@@ -533,6 +689,11 @@ class Simulation:
             due = True
         return due, k_out, next_out
 
+    def _write_frame(self, writer) -> None:
+        """Write a frame, the particles in id order (a reordered storage is put back first)."""
+        self._restore_order()
+        writer.write_frame(self)
+
     def _finish_failed(self, writer, exc, backup, checked, b_time, b_step) -> None:
         """Close the output of a failed run, its last frame the state before the failing step if it is finite."""
         # the state before the failing step: keep it as the last frame if the guard passes it
@@ -549,7 +710,7 @@ class Simulation:
             except SimulationError:
                 good = False
         if good and writer.last_step != self.step:
-            writer.write_frame(self)
+            self._write_frame(writer)
         writer.finish(self, status=f"failed: {exc}")
 
     def _saved_fields(self, writer) -> list[str]:

@@ -97,6 +97,10 @@ class Run(_Strict):
     neighbour_skin: float = Field(
         0.15, ge=0, le=1, description="Verlet skin as a fraction of the cut-off: neighbour lists are built with "
         "cutoff*(1+skin) and reused until a particle has moved half the skin (0: rebuild every evaluation)")
+    reorder: Literal["none", "cells"] = Field(
+        "none", description="particle storage order for memory locality: 'none' keeps the particles in id order; "
+        "'cells' sorts them by neighbour-search cell every few list rebuilds (output, ids and restarts unchanged; sums "
+        "are taken in another order, so results differ at round-off level)")
 
 
 class Output(_Strict):
