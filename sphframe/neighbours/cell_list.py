@@ -188,23 +188,18 @@ def _visit(i, x, xs, coords, ext, n, per, box, cut2, dense, three, cell_start, s
     """
     dim = x.shape[1]
     p0 = per[0]
-    p1 = False
-    p2 = False
+    p1 = p2 = False
     box0 = box[0]
-    box1 = 1.0
-    box2 = 1.0
+    box1 = box2 = 1.0
     # |d| <= L / 2 gives rint(d / L) == 0 exactly (0.5 rounds to even), i.e. d unchanged: the
     # minimum image is only evaluated beyond half0/1/2, which skips the divisions for nearly
     # all candidates and keeps the result bit-identical to always applying it.
     half0 = 0.5 * box0 if p0 else np.inf
-    half1 = np.inf
-    half2 = np.inf
+    half1 = half2 = np.inf
     xi0 = x[i, 0]
-    xi1 = 0.0
-    xi2 = 0.0
+    xi1 = xi2 = 0.0
     na, a0, a1, a2, a3, a4 = _axis_cells(coords[i, 0], n[0], p0, ext[i, 0])
-    nb, b0, b1, b2, b3, b4 = 1, 0, 0, 0, 0, 0
-    nc, c0, c1, c2, c3, c4 = 1, 0, 0, 0, 0, 0
+    nb, b0, b1, b2, b3, b4 = nc, c0, c1, c2, c3, c4 = 1, 0, 0, 0, 0, 0
     if dim > 1:
         p1 = per[1]
         box1 = box[1]
