@@ -1,6 +1,11 @@
 """Where a step's time goes: cProfile of a warm run of the 2D Taylor-Green scene.
 
     python benchmarks/profile_step.py [NX ...]      # default 32 316: 1 024 and 99 856 particles
+    python benchmarks/profile_step.py --time-only [--drop] [NX ...]   # no profiler: CPU ms per step
+
+``--time-only`` times 3 chunks of S steps without the profiler and prints the smallest CPU time per
+step (for A/B comparisons of two checkouts: run it with ``PYTHONPATH=<other checkout>``, interleaved);
+``--drop`` times scenarios/drop_formation.yaml (1 936 particles, from its start) instead of Taylor-Green.
 
 Builds scenarios/taylor_green_2d.yaml with n_per_side = NX and h = 1/NX (one thread), runs 5
 warm-up steps, then profiles S steps and prints, per step, the time in the fused loops, the
@@ -55,8 +60,40 @@ def profile(nx: int) -> dict:
             "other_top_us_per_step": {k: round(1e6 * v / steps, 1) for k, v in top}}
 
 
+def time_only(nx: int | None, steps: int) -> dict:
+    """Smallest CPU time per step of 3 chunks of ``steps`` steps (no profiler), after 5 warm-up steps."""
+    import sphframe
+    from sphframe.scenario.build import build_from_file
+
+    if nx is None:
+        sim = build_from_file(ROOT / "scenarios" / "drop_formation.yaml", ["run.threads=1"])
+    else:
+        sim = build_from_file(ROOT / "scenarios" / "taylor_green_2d.yaml",
+                              [f"particles.0.initial_condition.n_per_side={nx}", f"kernel.h={1.0 / nx!r}",
+                               "run.threads=1"])
+    sim.run(max_steps=5)
+    chunks = []
+    for _ in range(3):
+        t0 = time.process_time()
+        sim.run(max_steps=steps)
+        chunks.append(1e3 * (time.process_time() - t0) / steps)
+    return {"scene": "drop_formation" if nx is None else f"taylor_green nx={nx}", "n": sim.n,
+            "code": str(Path(sphframe.__file__).resolve().parent.parent), "steps_per_chunk": steps,
+            "cpu_ms_per_step_chunks": [round(c, 4) for c in chunks], "cpu_ms_per_step": round(min(chunks), 4)}
+
+
 def main(argv=None):
-    nxs = [int(a) for a in (argv if argv is not None else sys.argv[1:])] or [32, 316]
+    args = list(argv if argv is not None else sys.argv[1:])
+    if "--time-only" in args:
+        args.remove("--time-only")
+        drop = "--drop" in args
+        if drop:
+            args.remove("--drop")
+        for nx in ([None] if drop else [int(a) for a in args] or [44, 100]):
+            steps = 100 if nx is None else max(22, min(400, 4_000_000 // (nx * nx)))
+            print(json.dumps(time_only(nx, steps)), flush=True)
+        return
+    nxs = [int(a) for a in args] or [32, 316]
     for nx in nxs:
         print(json.dumps(profile(nx), indent=1))
 
