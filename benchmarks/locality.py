@@ -8,8 +8,9 @@ S steps with the particles stored in
 
 * ``id``: the order the initial condition made (a row-major lattice: the rows of a particle's
   neighbours are contiguous runs of every array);
-* ``cells``: sorted by cell of side cut-off * (1 + skin) (:func:`sphframe.neighbours.order.cell_order`,
+* ``cells``: sorted by cell of side cut-off / 3, row-major (:func:`sphframe.neighbours.order.cell_order`,
   what ``run.reorder: cells`` applies);
+* ``coarse cells``: the same with cells of a whole list radius, cut-off * (1 + skin);
 * ``morton``: along the Morton curve of cells of side cut-off / 6 (about one particle per cell);
 * ``shuffled``: a random permutation (the worst case of a flow that has mixed its particles);
 * ``shuffled+reorder``: the shuffled storage with ``run.reorder: cells`` on (the run sorts it by cell
@@ -31,7 +32,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import ROOT, load_average, md_table, write_results  # noqa: E402
 
-LAYOUTS = ["id", "cells", "morton", "shuffled", "shuffled+reorder"]
+LAYOUTS = ["id", "cells", "coarse cells", "morton", "shuffled", "shuffled+reorder"]
 
 
 def _permute(sim, p):
@@ -60,6 +61,8 @@ def measure(nx: int, rounds: int = 3) -> dict:
             if layout == "id":
                 p = np.arange(sim.n)
             elif layout == "cells":
+                p = cell_order(x, cut / 3.0)
+            elif layout == "coarse cells":
                 p = cell_order(x, cut * (1.0 + sim.skin))
             elif layout == "morton":
                 p = morton_order(x, sim._lo, cut / 6.0)

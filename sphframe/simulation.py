@@ -305,6 +305,11 @@ class Simulation:
     # -- particle order (locality) ------------------------------------------------------------
     #: with run.reorder: cells, the particles are sorted by cell after this many neighbour-list builds
     REORDER_EVERY_BUILDS = 8
+    #: ... on a row-major grid of cells of side (smallest cut-off) / this: about one particle spacing for
+    #: a support of 3h, so the storage runs along rows one particle high, as a lattice numbered row by
+    #: row (benchmarks/locality.py: cells of a full cut-off leave a shuffled storage 1.7x slower, a third
+    #: of it as fast as the lattice order)
+    REORDER_CELLS_PER_CUTOFF = 3.0
     #: global id of the particle in every storage slot while reordered (None: storage is id order)
     _ids = None
     _order_builds = None
@@ -327,8 +332,9 @@ class Simulation:
             getattr(b, "params", None), "leave", "keep") == "keep") for b in self.boundaries)
 
     def _maybe_reorder(self) -> None:
-        """At the start of a step: sort the particles by cell if due (first step of a run, after a frame,
-        every :attr:`REORDER_EVERY_BUILDS` list builds).  The cached lists are dropped (rebuilt next)."""
+        """At the start of a step: sort the particles by cell (row-major, cells of a third of the smallest
+        cut-off) if due (first step of a run, after a frame, every :attr:`REORDER_EVERY_BUILDS` list
+        builds).  The cached lists are dropped (rebuilt next)."""
         if self._order_builds is not None and self.list_builds - self._order_builds < self.REORDER_EVERY_BUILDS:
             return
         ok = self.__dict__.get("_reorder_ok")
@@ -339,7 +345,7 @@ class Simulation:
         cuts = [lp.cutoff for lp in self.loops if lp.is_pair]
         if not cuts:
             return
-        self._permute(cell_order(self.fields["x"], min(cuts) * (1.0 + self.skin)))
+        self._permute(cell_order(self.fields["x"], min(cuts) / self.REORDER_CELLS_PER_CUTOFF))
         self._order_builds = self.list_builds
 
     def _permute(self, p) -> None:

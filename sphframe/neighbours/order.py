@@ -2,8 +2,13 @@
 
 :func:`cell_order` sorts the particles by the row-major number of their cell (axis 0 fastest) on a
 grid of side ``cell`` spanning them, stably (particles of one cell keep their relative order); this is
-the order ``run.reorder: cells`` applies.  With the cell side of the neighbour search, the candidates
-of a particle then lie in 3 (2D) or 9 (3D) contiguous stretches of every array.
+the order ``run.reorder: cells`` applies, with cells of about one particle spacing (a third of the
+cut-off): the storage then runs along rows one particle high, the order of a lattice numbered row by
+row, and the neighbours of a particle lie in a few contiguous stretches of every array, visited in
+the same spatial pattern from one particle to the next (the pair loop's in-support branch stays
+predictable).  Measured (benchmarks/locality.py, Taylor-Green, 40 000 particles): a shuffled storage
+makes the step 2.5x slower; sorted this way it is as fast as the lattice order again, while cells of
+a whole cut-off (random order inside each) or the Morton curve leave it 1.2-1.7x slower.
 
 :func:`morton_order` returns the permutation that sorts particles along the Z-order (Morton)
 curve of a grid of cells of side ``cell``: the cell coordinates ``c_k = floor((x_k - lo_k) / cell)``

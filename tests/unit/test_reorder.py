@@ -64,7 +64,7 @@ def test_reordered_storage_is_cell_sorted_during_the_run():
 
     def after_step(s):
         if s._ids is not None:
-            cut = min(lp.cutoff for lp in s.loops if lp.is_pair) * (1 + s.skin)
+            cut = min(lp.cutoff for lp in s.loops if lp.is_pair) / s.REORDER_CELLS_PER_CUTOFF
             k = cell_keys(s.fields["x"], cut)
             keys_sorted.append(bool(s.list_builds == s._order_builds + 1 and np.all(np.diff(k) >= 0)))
             assert sorted(s._ids.tolist()) == list(range(s.n))
