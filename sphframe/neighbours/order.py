@@ -86,10 +86,17 @@ def inverse_permutation(p) -> np.ndarray:
     return q
 
 
+#: the grid of :func:`cell_keys` starts this fraction of a cell (1/pi) below the lowest particle, so
+#: that the rows of a lattice whose spacing is the cell side lie inside cells, not on their faces
+#: (where round-off would split one row between two cells), as in the cell list
+_SHIFT = 0.3183098861837907
+
+
 @njit(**JIT)
 def cell_keys(x, cell):
     """Row-major key of every particle's cell (axis 0 fastest), on a grid of side ``cell`` spanning
-    the particles (int64 array, shape (N,)); non-finite coordinates get the last key."""
+    the particles, ``floor((x - min x) / cell + 1/pi)`` per axis (int64 array, shape (N,));
+    non-finite coordinates get the last cell of their axis."""
     n, dim = x.shape
     mn = np.full(dim, np.inf)
     mx = np.full(dim, -np.inf)
@@ -102,7 +109,7 @@ def cell_keys(x, cell):
     ncell = np.ones(dim, np.int64)
     for d in range(dim):
         if mx[d] >= mn[d]:
-            ncell[d] = np.int64(min((mx[d] - mn[d]) / cell, 2.0 ** (60 // dim))) + 1
+            ncell[d] = np.int64(min((mx[d] - mn[d]) / cell + _SHIFT, 2.0 ** (60 // dim))) + 1
     keys = np.empty(n, np.int64)
     for i in range(n):
         key = np.int64(0)
@@ -111,7 +118,7 @@ def cell_keys(x, cell):
             v = x[i, d]
             c = ncell[d] - 1
             if np.isfinite(v):
-                c = min(np.int64((v - mn[d]) / cell), ncell[d] - 1)
+                c = np.int64(min((v - mn[d]) / cell + _SHIFT, float(ncell[d] - 1)))
             key += c * stride
             stride *= ncell[d]
         keys[i] = key
