@@ -15,12 +15,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 LIMIT = 80
 
 #: (file relative to the repository root, function name) -> (allowed length, reason)
-EXCEPTIONS = {
-    ("sphframe/neighbours/cell_list.py", "_visit"): (
-        85, "the njit candidate loop of the neighbour search, the innermost hot loop of every rebuild: "
-            "its per-axis set-up and triple cell loop share some 30 scalars, and a split would pass them "
-            "through a call inside the loop over particles (not clearly neutral, so left whole)"),
-}
+EXCEPTIONS: dict = {}  # (cell_list._visit, 85 lines, was one until it was brought to 80)
 
 
 def _checker():
