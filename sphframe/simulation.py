@@ -34,16 +34,17 @@ def _max_norm_par(a):
 
 @njit(**JIT)
 def _max_norm_ser(a):
-    """:func:`_max_norm_par` on one thread, without the temporary array (the same value: a max is exact)."""
-    best = 0.0
+    """:func:`_max_norm_par` on one thread, without the temporary array: the same value, NaN rows
+    included (numba's ``max`` keeps an entry only if it is larger, so NaN rows are passed over)."""
+    if a.shape[0] == 0:
+        return 0.0
+    best = -np.inf
     for i in range(a.shape[0]):
         s = 0.0
         for d in range(a.shape[1]):
             s += a[i, d] * a[i, d]
-        if s > best or s != s:
+        if s > best:
             best = s
-            if s != s:
-                break
     return math.sqrt(best)
 
 
@@ -64,8 +65,11 @@ def _max_displacement_par(x, x0, box, periodic):
 
 @njit(**JIT)
 def _max_displacement_ser(x, x0, box, periodic):
-    """:func:`_max_displacement_par` on one thread, without the temporary array."""
-    best = 0.0
+    """:func:`_max_displacement_par` on one thread, without the temporary array (the same value, as
+    :func:`_max_norm_ser`)."""
+    if x.shape[0] == 0:
+        return 0.0
+    best = -np.inf
     for i in range(x.shape[0]):
         s = 0.0
         for d in range(x.shape[1]):
@@ -73,10 +77,8 @@ def _max_displacement_ser(x, x0, box, periodic):
             if periodic[d]:
                 e -= box[d] * np.rint(e / box[d])
             s += e * e
-        if s > best or s != s:
+        if s > best:
             best = s
-            if s != s:
-                break
     return math.sqrt(best)
 
 
@@ -85,7 +87,7 @@ PARALLEL_REDUCTION_MIN = 32768
 
 
 def _max_norm(a):
-    """Largest row norm ``max_i |a_i|`` of a (N, dim) array (0 for N = 0; NaN if any row is NaN)."""
+    """Largest row norm ``max_i |a_i|`` of a (N, dim) array (0 for N = 0)."""
     if a.shape[0] < PARALLEL_REDUCTION_MIN or numba.get_num_threads() == 1:
         return _max_norm_ser(a)
     return _max_norm_par(a)
