@@ -309,8 +309,8 @@ class Simulation:
     REORDER_EVERY_BUILDS = 8
     #: ... on a row-major grid of cells of side (smallest cut-off) / this: about one particle spacing for
     #: a support of 3h, so the storage runs along rows one particle high, as a lattice numbered row by
-    #: row (benchmarks/locality.py: cells of a full cut-off leave a shuffled storage 1.7x slower, a third
-    #: of it as fast as the lattice order)
+    #: row (benchmarks/locality.py, 40 000 particles: a shuffled storage sorted on cells of the list radius
+    #: stayed 1.9x slower than the lattice order, on cells of a third of the cut-off 1.16-1.25x)
     REORDER_CELLS_PER_CUTOFF = 3.0
     #: global id of the particle in every storage slot while reordered (None: storage is id order)
     _ids = None

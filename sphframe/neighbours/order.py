@@ -6,9 +6,10 @@ the order ``run.reorder: cells`` applies, with cells of about one particle spaci
 cut-off): the storage then runs along rows one particle high, the order of a lattice numbered row by
 row, and the neighbours of a particle lie in a few contiguous stretches of every array, visited in
 the same spatial pattern from one particle to the next (the pair loop's in-support branch stays
-predictable).  Measured (benchmarks/locality.py, Taylor-Green, 40 000 particles): a shuffled storage
-makes the step 2.5x slower; sorted this way it is as fast as the lattice order again, while cells of
-a whole cut-off (random order inside each) or the Morton curve leave it 1.2-1.7x slower.
+predictable).  Measured (benchmarks/locality.py, Taylor-Green, 40 000 particles, a loaded machine): a
+shuffled storage makes the step 2.2-2.7x slower than the lattice order; sorted this way it comes back
+to 1.16-1.25x of it, sorted on cells of the whole list radius (random order inside each) only to 1.9x.
+The Morton curve was 1.3x slower than the lattice order itself.
 
 :func:`morton_order` returns the permutation that sorts particles along the Z-order (Morton)
 curve of a grid of cells of side ``cell``: the cell coordinates ``c_k = floor((x_k - lo_k) / cell)``
