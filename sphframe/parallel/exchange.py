@@ -325,7 +325,7 @@ class Exchange:
         view = _Proxy(sim, self.owned(sim), len(self.own), exchange=None, total_energy=lambda *a, **k: e)
         mine = None
         try:
-            Simulation.check_finite(view)
+            Simulation._check_state(view)  # the checks themselves (no reordering on ranks)
         except SimulationError as exc:
             gid = None
             msg = exc.message
