@@ -354,15 +354,15 @@ class Simulation:
 
     def _reorder_allowed(self) -> bool:
         """``run.reorder: cells``, and nothing holds per-particle state outside :attr:`fields` that a
-        permutation would leave behind: no solid walls, no host-side operations, a built-in integrator,
-        boundaries that never name a particle (periodic, free with ``leave: keep``)."""
+        permutation would leave behind: no solid walls, no host-side operations, and an integrator and
+        boundaries that declare themselves reorderable (``Integrator.reorderable``,
+        ``Boundary.reorderable()``: the built-in leapfrog/RK schemes, periodic, free with ``leave: keep``)."""
         if (getattr(self.scenario.run, "reorder", "none") != "cells" or self.n < 2 or self._solid or self.host_ops
                 or self.exchange is not None):  # on MPI ranks the local rows stay in global-id order
             return False
-        if getattr(self.integrator, "name", None) not in ("leapfrog", "runge_kutta", "predictor_corrector"):
+        if not getattr(self.integrator, "reorderable", False):
             return False
-        return all(getattr(b, "name", None) == "periodic" or (getattr(b, "name", None) == "free" and getattr(
-            getattr(b, "params", None), "leave", "keep") == "keep") for b in self.boundaries)
+        return all(b.reorderable() for b in self.boundaries)
 
     def _maybe_reorder(self) -> None:
         """At the start of a step: sort the particles by cell (row-major, cells of a third of the smallest

@@ -62,6 +62,12 @@ class Boundary(Component):
         ``bounds``.  Default ``[]`` (no plane walls)."""
         return []
 
+    def reorderable(self) -> bool:
+        """True if the particles' rows may be permuted between steps (``run.reorder``): the boundary
+        keeps no per-particle state outside ``sim.fields`` and names no particle by its row.  Default
+        False (a third-party boundary is never reordered unless it says so)."""
+        return False
+
     def apply(self, sim) -> None:
         """Called after each drift of the positions."""
 

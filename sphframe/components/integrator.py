@@ -52,6 +52,9 @@ class Integrator(Component):
     evaluations_per_step: ClassVar[int] = 1
     #: formal order of accuracy
     order: ClassVar[int] = 1
+    #: True if the particles' rows may be permuted between steps (``run.reorder``): the scheme keeps
+    #: no per-particle state across steps outside ``sim.fields`` (default False)
+    reorderable: ClassVar[bool] = False
 
     def start(self, sim) -> None:
         """Called once before the first step (after the initial evaluation)."""

@@ -133,6 +133,30 @@ def test_not_reordered_where_state_lives_outside_the_fields():
     assert not sim._reorder_allowed()  # solid walls hold their particles by position in the arrays
 
 
+def test_reordering_is_a_contract_not_a_name():
+    """Built-in components allow it by declaring so; a component that does not declare it (a
+    third-party boundary or integrator, even one reusing a built-in's name) is never reordered."""
+    from sphframe.components.boundary import Boundary
+    from sphframe.components.integrator import Integrator
+
+    sim = _tg("cells")
+    assert sim._reorder_allowed()
+
+    class ForeignBoundary(Boundary):  # a plugin's periodic-like boundary that keeps its own state
+        name = "periodic"
+
+    sim = _tg("cells")
+    sim.boundaries = [ForeignBoundary.__new__(ForeignBoundary)] + list(sim.boundaries)
+    assert not sim._reorder_allowed()
+
+    class ForeignIntegrator(Integrator):
+        name = "leapfrog"
+
+    sim = _tg("cells")
+    sim.integrator = ForeignIntegrator.__new__(ForeignIntegrator)
+    assert not sim._reorder_allowed()
+
+
 coords = st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=1, max_size=60)
 
 

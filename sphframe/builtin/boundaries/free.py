@@ -26,6 +26,10 @@ class Free(Boundary):
     """
 
     name: ClassVar[str] = "free"
+
+    def reorderable(self) -> bool:
+        """``leave: error`` names the particle by its row, so only ``keep`` may be reordered."""
+        return self.params.leave == "keep"
     reference: ClassVar[str] = "Monaghan (1994) JCP 110, 399"
     Params = FreeParams
 

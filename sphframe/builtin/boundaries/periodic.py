@@ -29,6 +29,9 @@ class Periodic(Boundary):
     """
 
     name: ClassVar[str] = "periodic"
+
+    def reorderable(self) -> bool:
+        return True
     reference: ClassVar[str] = "Allen & Tildesley (1987) Computer Simulation of Liquids, sec. 1.5.2"
     periodic: ClassVar[bool] = True
 

@@ -27,6 +27,7 @@ class Leapfrog(Integrator):
     """
 
     name: ClassVar[str] = "leapfrog"
+    reorderable: ClassVar[bool] = True
     reference: ClassVar[str] = "Verlet (1967) Phys. Rev. 159, 98; Springel (2005) MNRAS 364, 1105"
     order: ClassVar[int] = 2
     evaluations_per_step: ClassVar[int] = 1

@@ -24,6 +24,7 @@ class RKParams(IntegratorParams):
 
 
 class _ExplicitRK(Integrator):
+    reorderable: ClassVar[bool] = True  # stage buffers live within one step
     tableau: ClassVar[str]
 
     def _tab(self):
