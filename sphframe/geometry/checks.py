@@ -14,15 +14,18 @@ def _fmt(x) -> str:
 
 def check_geometry(plan) -> None:
     """Refuse fluid particles (of the initial conditions) that lie inside a wall's solid
-    (``solid_wall``: signed distance < 0; ``no_slip_wall``: beyond a domain face of its axes) or
+    (a boundary with a signed distance ``sdf``, e.g. ``solid_wall``: phi < 0; one with plane walls on the
+    domain's faces, ``Boundary.plane_walls``, e.g. ``no_slip_wall``: beyond such a face) or
     outside the domain bounds on an axis that has a wall or is periodic."""
     sc, ctx = plan.scenario, plan.context
     dp = ctx.dp or 1.0
     bounds = ctx.bounds
     walled = set()
-    for j, b in enumerate(plan.boundaries):
-        if b.name == "no_slip_wall" or b.periodic:
+    for b in plan.boundaries:
+        if b.periodic:
             walled |= set(b.axes)
+        elif bounds is not None:  # walls on the domain's faces, by contract (Boundary.plane_walls)
+            walled |= {int(w["axis"]) for w in b.plane_walls(ctx)}
     for k in range(plan.n_ic):
         x = np.asarray(plan.parts[k]["x"], float)
         ic_path = f"particles[{k}].initial_condition"
