@@ -23,8 +23,10 @@ import numpy as np
 
 
 def solid_walls(sim) -> dict:
-    """Group name -> the ``solid_wall`` boundary that made it."""
-    return {b.group: b for b in sim.boundaries if getattr(b, "name", "") == "solid_wall"}
+    """Group name -> the boundary that made it, for every boundary that measures the force on its own
+    particles (the contract: an attribute ``force``, the fluid's force at the last evaluation or None;
+    ``solid_wall`` has it)."""
+    return {b.group: b for b in sim.boundaries if b.count and hasattr(b, "force")}
 
 
 def wall_force(sim, group: str) -> np.ndarray:

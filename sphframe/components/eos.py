@@ -49,6 +49,12 @@ class EquationOfState(Operation):
     def constants(self) -> tuple:  # pragma: no cover - contract
         raise NotImplementedError
 
+    def long_range_cohesion(self) -> float | None:
+        """The coefficient :math:`a` of a cohesive pressure :math:`-a\\,\\rho_H^2` that this EOS leaves to a
+        long-range cohesion term (Nugent & Posch 2000), or None when the EOS has no such part (the
+        contract ``vdw_cohesion`` checks: it works with any EOS that declares one).  Default None."""
+        return None
+
     def density_limit(self) -> float | None:
         """The density the EOS cannot reach (the blow-up guard stops a run at it), or None if it has none."""
         return None

@@ -243,3 +243,32 @@ def test_cohesion_length_is_the_declared_interaction_range(reg):
     assert accessor._cohesion_length(run, 0.1) == 0.37
     sc["terms"] = []
     assert accessor._cohesion_length(run, 0.1) == 0.1
+
+
+def test_long_range_cohesion_takes_any_eos_that_declares_it():
+    """``vdw_cohesion`` asks the EOS for its long-range cohesive coefficient
+    (:meth:`EquationOfState.long_range_cohesion`), not for the name 'van_der_waals'."""
+    from sphframe.builtin.eos.van_der_waals import VanDerWaals
+    from sphframe.builtin.terms.vdw_cohesion import VdWCohesion
+    from sphframe.components.eos import EquationOfState
+
+    vdw = VanDerWaals(VanDerWaals.Params(cohesion="long_range", a=2.5))
+
+    class ForeignCohesive(EquationOfState):  # a plugin's EOS under another name, same cohesive part
+        name: ClassVar[str] = "tp_cohesive"
+
+        def long_range_cohesion(self):
+            return 1.75
+
+    class ForeignPlain(EquationOfState):  # ... and one that declares no cohesive part, named like vdW
+        name: ClassVar[str] = "van_der_waals"
+
+    def ctx(eos):
+        return SimpleNamespace(eos=eos, kernel=None, dim=2)
+
+    assert VdWCohesion(VdWCohesion.Params(smoothing_length=3.0), ctx(vdw))._a == 2.5
+    assert VdWCohesion(VdWCohesion.Params(smoothing_length=3.0), ctx(ForeignCohesive.__new__(ForeignCohesive)))._a == 1.75
+    with pytest.raises(ValueError, match="long-range cohesive part"):
+        VdWCohesion(VdWCohesion.Params(smoothing_length=3.0), ctx(ForeignPlain.__new__(ForeignPlain)))
+    with pytest.raises(ValueError, match="long-range cohesive part"):
+        VdWCohesion(VdWCohesion.Params(smoothing_length=3.0), ctx(VanDerWaals(VanDerWaals.Params(cohesion="local"))))

@@ -156,6 +156,10 @@ class VanDerWaals(EquationOfState):
             f = _particle if self.params.sound_speed == "repulsive" else _particle_floored
         return Compiled(particle=f, constants=self.constants())
 
+    def long_range_cohesion(self) -> float | None:
+        """``a`` with ``cohesion: long_range`` (the cohesive part then comes from ``vdw_cohesion``)."""
+        return float(self.params.a) if self.params.cohesion == "long_range" else None
+
     def heat_capacity(self) -> float:
         """c_v (default k_B)."""
         return float(self.params.c_v if self.params.c_v is not None else self.params.k_B)

@@ -64,10 +64,12 @@ class VdWCohesion(Term):
     def __init__(self, params=None, context=None):
         super().__init__(params, context)
         eos = getattr(context, "eos", None) if context is not None else None
-        if eos is not None and (eos.name != "van_der_waals" or eos.params.cohesion != "long_range"):
-            raise ValueError("needs the equation of state 'van_der_waals' with 'cohesion: long_range' "
-                             "(the cohesive part of the pressure then comes from this term)")
-        self._a = float(eos.params.a) if eos is not None else 2.0
+        a = eos.long_range_cohesion() if eos is not None else 2.0
+        if a is None:  # by contract (EquationOfState.long_range_cohesion), not by the EOS's name
+            raise ValueError("needs an equation of state with a long-range cohesive part, such as "
+                             "'van_der_waals' with 'cohesion: long_range' (the cohesive part of the pressure "
+                             "then comes from this term)")
+        self._a = float(a)
 
     def interaction_range(self) -> float:
         """The support radius :math:`q_{max} H` of the cohesive kernel (the scene kernel's shape on H)."""
