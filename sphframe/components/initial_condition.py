@@ -39,6 +39,12 @@ class InitialCondition(Component):
         declares the metric, whatever its name."""
         return None
 
+    def assumed_gravity(self) -> float | None:
+        """The magnitude g of the gravity (along -y in 2D, -z in 3D) this condition's state is in
+        equilibrium with (a hydrostatic start), or None (the default).  The build refuses a scene whose
+        body forces (``Term.body_acceleration``) do not add up to it: the start would not be at rest."""
+        return None
+
     def uniform_state(self) -> dict:
         """The uniform values this condition gives all its particles (e.g. ``{"temperature": T,
         "density": rho}``), for analyses that need a group's initial state (heat slabs); default

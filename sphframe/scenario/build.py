@@ -411,6 +411,7 @@ def generate(plan: Plan) -> Simulation:
                      loops=loops, evolved=plan.evolved, bounds=plan.context.bounds, periodic=plan.periodic,
                      output_fields=plan.output_fields, context=plan.context, registry=plan.registry,
                      loop_source=src, groups=groups, host_ops=plan.host_ops)
+    sim.initial_conditions = list(plan.initial_conditions)  # for validate hooks (InitialCondition contracts)
     compile_loops(sim, plan.source)  # a plugin's mistake is a ScenarioError now, not a numba traceback at the first step
     sim.after_drift()  # wrap initial positions into periodic boxes
     if plan.derived:

@@ -272,3 +272,26 @@ def test_long_range_cohesion_takes_any_eos_that_declares_it():
         VdWCohesion(VdWCohesion.Params(smoothing_length=3.0), ctx(ForeignPlain.__new__(ForeignPlain)))
     with pytest.raises(ValueError, match="long-range cohesive part"):
         VdWCohesion(VdWCohesion.Params(smoothing_length=3.0), ctx(VanDerWaals(VanDerWaals.Params(cohesion="local"))))
+
+
+def test_gravity_check_takes_any_initial_condition_that_assumes_gravity():
+    """The hydrostatic-start check asks each initial condition for the gravity its state assumes
+    (:meth:`InitialCondition.assumed_gravity`), not for the names hydrostatic_lattice / fill."""
+    from sphframe.builtin.initial_conditions.hydrostatic import check_gravity
+    from sphframe.errors import ScenarioError
+
+    class ForeignColumn(InitialCondition):  # a plugin's hydrostatic start under another name
+        name: ClassVar[str] = "tp_column"
+
+        def assumed_gravity(self):
+            return 2.0
+
+    class Gravity:
+        def body_acceleration(self):
+            return np.array([0.0, -2.0])
+
+    ic = ForeignColumn.__new__(ForeignColumn)
+    check_gravity(SimpleNamespace(dim=2, terms=[Gravity()], initial_conditions=[ic]))  # consistent: passes
+    with pytest.raises(ScenarioError, match="tp_column has gravity 2") as e:
+        check_gravity(SimpleNamespace(dim=2, terms=[], initial_conditions=[ic]))
+    assert e.value.path == "particles[0].initial_condition.gravity"

@@ -74,6 +74,9 @@ class Fill(InitialCondition):
         """A ball of water on a lattice."""
         return {"region": {"type": "sphere", "center": [0.5] * dim, "radius": 0.3}, "spacing": 0.1, "density": 1.0}
 
+    def assumed_gravity(self):
+        return None if self.params.gravity is None else float(self.params.gravity)
+
     def spacing(self):
         return float(self.params.spacing)
 

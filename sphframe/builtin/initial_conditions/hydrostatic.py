@@ -44,6 +44,9 @@ class HydrostaticLattice(Lattice):
     Params = HydrostaticParams
     writes: ClassVar[tuple] = ("x", "v", "m", "rho", "T", "U")
 
+    def assumed_gravity(self) -> float:
+        return float(self.params.gravity)
+
     def generate(self, context) -> dict:
         p = self.params
         eos = context.eos
@@ -67,7 +70,8 @@ class HydrostaticLattice(Lattice):
 
 
 def check_gravity(sim) -> None:
-    """Refuse a scene whose ``hydrostatic_lattice`` (or ``fill`` with ``gravity``) gravity differs from the body acceleration of its
+    """Refuse a scene whose initial condition assumes a gravity (``InitialCondition.assumed_gravity``:
+    ``hydrostatic_lattice``, ``fill`` with ``gravity``) that differs from the body acceleration of its
     terms (``Term.body_acceleration``, summed): the start would not be at rest."""
     from ...errors import ScenarioError
 
@@ -76,16 +80,15 @@ def check_gravity(sim) -> None:
         acc = t.body_acceleration() if hasattr(t, "body_acceleration") else None
         if acc is not None:
             g += np.asarray(acc, float)
-    for k, part in enumerate(sim.scenario.particles):
-        ic = part.initial_condition
-        if not isinstance(ic, dict) or ic.get("name") not in (HydrostaticLattice.name, "fill") \
-                or ic.get("gravity") is None:  # fill: hydrostatic only with a gravity
+    for k, ic in enumerate(getattr(sim, "initial_conditions", ())):
+        grav = ic.assumed_gravity() if hasattr(ic, "assumed_gravity") else None
+        if grav is None:  # by contract (InitialCondition.assumed_gravity), whatever the condition's name
             continue
         want = np.zeros(sim.dim)
-        want[-1] = -float(ic["gravity"])
-        if not np.allclose(g, want, rtol=1e-9, atol=1e-12 * max(1.0, float(ic["gravity"]))):
+        want[-1] = -float(grav)
+        if not np.allclose(g, want, rtol=1e-9, atol=1e-12 * max(1.0, float(grav))):
             raise ScenarioError(
-                f"{ic['name']} has gravity {float(ic['gravity']):g} along -{'xyz'[sim.dim - 1]}, i.e. an "
+                f"{ic.name} has gravity {float(grav):g} along -{'xyz'[sim.dim - 1]}, i.e. an "
                 f"acceleration {want.tolist()}, but the scene's body forces add up to {g.tolist()}; give the "
                 f"same gravity to both (body_force acceleration and the initial condition's 'gravity')",
                 path=f"particles[{k}].initial_condition.gravity")
