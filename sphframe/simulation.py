@@ -160,6 +160,30 @@ def _fastest(v):
     return ib, best
 
 
+def adaptive_step(ts, h, vmax, cmax, amax, per_op, step, time) -> float:
+    """The adaptive time step from the scene's maxima: the smallest of the CFL limit
+    ``cfl h / (c_max + v_max)``, the force limit ``force sqrt(h / a_max)``, per operation
+    ``viscous h^2 / D_max`` and the operation's own limit (``per_op``: ``(D_max, dt_max)`` pairs, either
+    falsy when absent), and ``ts.max``.  One implementation for the serial run and the MPI ranks
+    (:meth:`sphframe.parallel.exchange.Exchange.time_step`, which passes global maxima)."""
+    limits = []
+    if cmax + vmax > 0:
+        limits.append(ts.cfl * h / (cmax + vmax))
+    if amax > 0:
+        limits.append(ts.force * math.sqrt(h / amax))
+    for d, t in per_op:
+        if d:
+            limits.append(ts.viscous * h * h / d)
+        if t:
+            limits.append(t)
+    if ts.max is not None:
+        limits.append(ts.max)
+    if not limits:
+        raise SimulationError("no criterion limits the adaptive time step (no sound speed, motion or force); "
+                              "give integrator.dt a fixed value or a 'max'", step=step, time=time)
+    return min(limits)
+
+
 @dataclass
 class _CachedList:
     start: np.ndarray
@@ -443,27 +467,11 @@ class Simulation:
         if ts.fixed is not None:
             return ts.fixed
         f, h = self.fields, self.kernel.h
-        limits = []
         vmax = _max_norm(f["v"])
         cmax = float(f["c"].max()) if "c" in f and self.n else 0.0
-        if cmax + vmax > 0:
-            limits.append(ts.cfl * h / (cmax + vmax))
         amax = _max_norm(f["dvdt"])
-        if amax > 0:
-            limits.append(ts.force * math.sqrt(h / amax))
-        for op in self.ops:
-            d = op.max_diffusivity(f)
-            if d:
-                limits.append(ts.viscous * h * h / d)
-            t = op.max_time_step(f, self.context)
-            if t:
-                limits.append(t)
-        if ts.max is not None:
-            limits.append(ts.max)
-        if not limits:
-            raise SimulationError("no criterion limits the adaptive time step (no sound speed, motion or force); "
-                                  "give integrator.dt a fixed value or a 'max'", step=self.step, time=self.time)
-        return min(limits)
+        per_op = [(op.max_diffusivity(f), op.max_time_step(f, self.context)) for op in self.ops]
+        return adaptive_step(ts, h, vmax, cmax, amax, per_op, self.step, self.time)
 
     # -- guard -----------------------------------------------------------------------------
     #: the speed guard's growth rule: stop when max|v| exceeds SPEED_GROWTH times the scene's velocity

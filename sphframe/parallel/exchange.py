@@ -272,7 +272,7 @@ class Exchange:
 
     def time_step(self, sim) -> float:
         """The adaptive time step of ``Simulation.time_step`` from global maxima: the serial value exactly."""
-        from ..simulation import _max_norm
+        from ..simulation import _max_norm, adaptive_step
 
         MPI = self.MPI
         ts = sim.integrator.params.dt
@@ -289,23 +289,11 @@ class Exchange:
         g = np.array(vals, float)
         self.comm.Allreduce(MPI.IN_PLACE, g, op=MPI.MAX)
         vmax, cmax, amax = g[0], g[1], g[2]
-        limits = []
-        if cmax + vmax > 0:
-            limits.append(ts.cfl * h / (cmax + vmax))
-        if amax > 0:
-            limits.append(ts.force * math.sqrt(h / amax))
+        per_op = []
         for k in range(len(sim.ops)):
-            d, t = g[3 + 2 * k], -g[4 + 2 * k]
-            if d:
-                limits.append(ts.viscous * h * h / d)
-            if math.isfinite(t):
-                limits.append(t)
-        if ts.max is not None:
-            limits.append(ts.max)
-        if not limits:
-            raise SimulationError("no criterion limits the adaptive time step (no sound speed, motion or force); "
-                                  "give integrator.dt a fixed value or a 'max'", step=sim.step, time=sim.time)
-        return min(limits)
+            t = -g[4 + 2 * k]
+            per_op.append((g[3 + 2 * k], t if math.isfinite(t) else None))
+        return adaptive_step(ts, h, vmax, cmax, amax, per_op, sim.step, sim.time)
 
     def total_energy(self, sim) -> float:
         """Global sum m (|v|^2 / 2 + U) over owned particles (``Allreduce``)."""
