@@ -215,15 +215,19 @@ class Mesh(_Shape):
         return b[0], b[1]
 
 
-class UnionShape(_Shape):
-    """The union of the shapes ``of``."""
-
-    type: Literal["union"]
-    of: list["Shape"] = Field(min_length=1, description="the shapes")
+class _Compound(_Shape):
+    """A shape made of the shapes ``of`` (each checked at its own YAML path)."""
 
     def check(self, dim, path=""):
         for k, s in enumerate(self.of):
             s.check(dim, f"{path}.of[{k}]")
+
+
+class UnionShape(_Compound):
+    """The union of the shapes ``of``."""
+
+    type: Literal["union"]
+    of: list["Shape"] = Field(min_length=1, description="the shapes")
 
     def sdf(self, x):
         return np.min([s.sdf(x) for s in self.of], axis=0)
@@ -233,15 +237,11 @@ class UnionShape(_Shape):
         return np.min([lo for lo, _ in b], axis=0), np.max([hi for _, hi in b], axis=0)
 
 
-class IntersectionShape(_Shape):
+class IntersectionShape(_Compound):
     """The intersection of the shapes ``of``."""
 
     type: Literal["intersection"]
     of: list["Shape"] = Field(min_length=1, description="the shapes")
-
-    def check(self, dim, path=""):
-        for k, s in enumerate(self.of):
-            s.check(dim, f"{path}.of[{k}]")
 
     def sdf(self, x):
         return np.max([s.sdf(x) for s in self.of], axis=0)
@@ -251,15 +251,11 @@ class IntersectionShape(_Shape):
         return np.max([lo for lo, _ in b], axis=0), np.min([hi for _, hi in b], axis=0)
 
 
-class DifferenceShape(_Shape):
+class DifferenceShape(_Compound):
     """The first shape of ``of`` less every following one."""
 
     type: Literal["difference"]
     of: list["Shape"] = Field(min_length=2, description="the shape, then the shapes cut out of it")
-
-    def check(self, dim, path=""):
-        for k, s in enumerate(self.of):
-            s.check(dim, f"{path}.of[{k}]")
 
     def sdf(self, x):
         return np.max([self.of[0].sdf(x)] + [-s.sdf(x) for s in self.of[1:]], axis=0)

@@ -126,9 +126,7 @@ class Fill(InitialCondition):
             raise ValueError("a hydrostatic start needs an equation_of_state to turn the pressure into a density")
         z = out["x"][:, -1]
         H = float(z.max() + p.spacing / 2) if p.surface is None else float(p.surface)
-        rho = eos.density_of_pressure(p.density * p.gravity * (H - z), out.get("T"))
-        if rho is None:
-            raise ValueError(f"equation of state '{eos.name}' gives no density of a pressure (density_of_pressure), "
-                             f"which a hydrostatic start needs; use one that does (tait)")
-        out["rho"] = np.asarray(rho, float)
+        from .hydrostatic import hydrostatic_density
+
+        out["rho"] = hydrostatic_density(eos, p.density, p.gravity, H, z, out.get("T"), "a hydrostatic start")
         out["m"] = out["rho"] * vol

@@ -58,15 +58,21 @@ class HydrostaticLattice(Lattice):
             raise ValueError("hydrostatic_lattice needs at least two dimensions (gravity along y or z)")
         lo, hi, _, sp = self._geometry(dim)
         H = float(hi[-1]) if p.surface is None else float(p.surface)
-        pressure = p.density * p.gravity * (H - out["x"][:, -1])
-        rho = eos.density_of_pressure(pressure, out.get("T"))
-        if rho is None:
-            raise ValueError(f"equation of state '{eos.name}' gives no density of a pressure "
-                             f"(density_of_pressure), which hydrostatic_lattice needs; use one that does (tait)")
-        rho = np.asarray(rho, dtype=float)
+        rho = hydrostatic_density(eos, p.density, p.gravity, H, out["x"][:, -1], out.get("T"), "hydrostatic_lattice")
         out["rho"] = rho
         out["m"] = rho * float(np.prod(sp))
         return out
+
+
+def hydrostatic_density(eos, rho0, g, surface, z, T, who) -> np.ndarray:
+    """The density of the hydrostatic pressure :math:`p = \\rho_0 g (H - z)` at heights ``z`` below the
+    free surface ``H``, through the EOS inversion (``density_of_pressure``); ``who`` names the caller in
+    the error for an EOS without one."""
+    rho = eos.density_of_pressure(rho0 * g * (surface - z), T)
+    if rho is None:
+        raise ValueError(f"equation of state '{eos.name}' gives no density of a pressure (density_of_pressure), "
+                         f"which {who} needs; use one that does (tait)")
+    return np.asarray(rho, dtype=float)
 
 
 def check_gravity(sim) -> None:
