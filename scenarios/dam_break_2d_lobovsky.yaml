@@ -15,6 +15,7 @@
 sphframe: 1
 name: dam_break_2d_lobovsky
 description: 2D dam break, H = 300 mm, pressure on the downstream wall against Lobovsky et al. (2014)
+units: {length: m, mass: kg, time: s}
 domain: {dim: 2, bounds: [[0.0, 1.61], [0.0, 0.6]]}
 boundaries:
   - {name: no_slip_wall, axes: [x, y], condition: free_slip}
