@@ -108,3 +108,24 @@ def random_fields(op, n, dim, rng, specs=None, box=1.0, positive=("m", "rho", "c
             out[f] = rng.normal(0.0, 1.0, shape)
     return out
 
+
+def lucy_pairs(x) -> list:
+    """Every ordered pair (i, j), i != j, of the points ``x`` (n x d) closer than 1, found by brute force
+    (no neighbour list, no periodic images): the naive reference that pair-function tests loop over.
+    Each entry is ``(i, j, dx, r, w, dw/dr / r)`` with dx = x_i - x_j as a tuple of floats and the Lucy
+    (1977) kernel of support 1 without its normalisation, w = (1 + 3r)(1 - r)^3, dw/dr = -12 r (1 - r)^2."""
+    x = np.asarray(x, dtype=float)
+    out = []
+    for i in range(len(x)):
+        for j in range(len(x)):
+            if i == j:
+                continue
+            dx = x[i] - x[j]
+            r = float(np.linalg.norm(dx))
+            if r >= 1.0:
+                continue
+            w = (1 + 3 * r) * (1 - r) ** 3
+            dw = -12 * r * (1 - r) ** 2
+            out.append((i, j, tuple(float(e) for e in dx), r, w, dw / r))
+    return out
+

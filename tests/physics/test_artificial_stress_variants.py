@@ -8,6 +8,7 @@ import pytest
 
 from sphframe.builtin.terms import artificial_stress as AS
 from sphframe.scenario.build import build_from_file
+from sphframe.testing.harness import lucy_pairs
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DROP = ROOT / "scenarios" / "drop_formation.yaml"
@@ -84,19 +85,7 @@ def _pairs(n, d, seed):
     v = rng.normal(size=(n, d))
     R = rng.normal(size=(n, d, d)) * 0.1
     R = 0.5 * (R + R.transpose(0, 2, 1))
-    out = []
-    for i in range(n):
-        for j in range(n):
-            if i == j:
-                continue
-            dx = x[i] - x[j]
-            r = float(np.linalg.norm(dx))
-            if r >= 1.0:
-                continue
-            q = r
-            w = (1 + 3 * q) * (1 - q) ** 3
-            dw = -12 * q * (1 - q) ** 2
-            out.append((i, j, tuple(float(e) for e in dx), r, w, dw / r))
+    out = lucy_pairs(x)
     return x, m, v, R, out
 
 

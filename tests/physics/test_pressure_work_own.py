@@ -12,6 +12,7 @@ import pytest
 
 from sphframe.builtin.terms import navier_stokes as NS
 from sphframe.scenario.build import build_from_file
+from sphframe.testing.harness import lucy_pairs
 from sphframe.simulation import SimulationError
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -29,18 +30,7 @@ def _scene(n, d, seed):
     tau = rng.normal(size=(n, d, d)) * 0.3
     tau = 0.5 * (tau + tau.transpose(0, 2, 1))
     S = tau - p[:, None, None] * np.eye(d)
-    pairs = []
-    for i in range(n):
-        for j in range(n):
-            if i == j:
-                continue
-            dx = x[i] - x[j]
-            r = float(np.linalg.norm(dx))
-            if r >= 1.0:
-                continue
-            w = (1 + 3 * r) * (1 - r) ** 3
-            dw = -12 * r * (1 - r) ** 2
-            pairs.append((i, j, tuple(float(e) for e in dx), r, w, dw / r))
+    pairs = lucy_pairs(x)
     return m, v, rho, p, tau, S, pairs
 
 
