@@ -558,10 +558,22 @@ class GatheredWriter:
     """A :class:`~sphframe.output.writer.FrameWriter` on rank 0 fed with gathered frames; every rank
     calls it (collectively), in the same order, with the same ``frames`` / ``last_step``."""
 
-    def __init__(self, exchange, writer):
+    def __init__(self, exchange, writer, probes=None):
         self.ex, self.writer = exchange, writer
-        state = (list(writer.fields), writer.frames, writer.last_step) if writer is not None else None
-        self.fields, self.frames, self.last_step = exchange.comm.bcast(state, root=0)
+        state = None
+        if writer is not None:
+            samples = writer.probes.samples if writer.probes is not None else None
+            state = (list(writer.fields), writer.frames, writer.last_step, writer.restarted, samples)
+        self.fields, self.frames, self.last_step, self.restarted, samples = exchange.comm.bcast(state, root=0)
+        #: this rank's probe recorder of the full scene (rank 0: the writer's), sampled collectively
+        self.probes = writer.probes if writer is not None else probes
+        self._forced_at = None
+        self.sampler = None
+        if self.probes is not None:
+            from .probes import ProbeSampler
+
+            self.probes.samples = samples  # a restart's file fixes it (ProbeRecorder.attach, rank 0)
+            self.sampler = ProbeSampler(exchange, self.probes)
 
     def _on_root(self, fn):
         err = None
@@ -579,10 +591,30 @@ class GatheredWriter:
             raise OutputError(f"rank 0 could not write the output ({msg})")
 
     def write_frame(self, sim) -> None:
+        """Gather a frame and write it (collective), as ``FrameWriter.write_frame``: the probes' first sample
+        with the first frame of a new run; nothing when the probe buffer forced a frame at this very step."""
+        if self._forced_at is not None and self._forced_at == sim.step == self.last_step:
+            return
+        if self.sampler is not None and self.frames == 0 and not self.restarted and self.probes.last_step != sim.step:
+            self.sampler.sample(sim)  # the initial state (rank 0's writer then finds it sampled)
         full = self.ex.gather(sim, self.fields)
         self._on_root(lambda: self.writer.write_frame(_Proxy(sim, full, self.ex.N)))
+        if self.sampler is not None:
+            self.sampler.frame_written(sim.step)
         self.frames += 1
         self.last_step = sim.step
+
+    def after_step(self, sim) -> None:
+        """``FrameWriter.after_step`` on every rank: sample the probes when due (collective); write a frame
+        when their buffer is full before the next one."""
+        pr = self.probes
+        if pr is None or not pr.due(sim):
+            return
+        self.sampler.sample(sim)
+        if pr.full():
+            sim.check_finite()
+            self.write_frame(sim)
+            self._forced_at = sim.step
 
     def finish(self, sim, status: str) -> None:
         view = self.ex.global_view(sim, None)

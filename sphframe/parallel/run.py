@@ -99,6 +99,16 @@ def _start(comm, sim, target, restart, overwrite, threads):
     return made.get("w")
 
 
+def _probes(comm, sim):
+    """The probe recorder of the full scene on ranks other than 0 (rank 0's is its writer's; the
+    scenario's probes were validated there), for the collective sampling; ``None`` without probes."""
+    if comm.rank == 0 or getattr(sim.scenario, "probes", None) is None:
+        return None
+    from ..probes.recorder import ProbeRecorder
+
+    return ProbeRecorder(sim)
+
+
 def _abort(comm, exc, writer, sim) -> None:
     """A failure of this rank alone: close the file (rank 0) as an interrupted run, report, ``MPI_Abort``."""
     if writer is not None:
@@ -137,10 +147,11 @@ def run_scenario(comm, path, output=None, overrides=(), max_steps=None, threads=
         sim = build_simulation(scenario, resolved, source=str(path))
         _refuse_unsupported(sim)
         w = _start(comm, sim, target, restart, overwrite, threads)
+        probes = _probes(comm, sim)
         ex = Exchange(comm, sim)
         ex.distribute(sim)
         sim.exchange = ex
-        writer = GatheredWriter(ex, w)
+        writer = GatheredWriter(ex, w, probes)
         sim.run(max_steps=max_steps, writer=writer, progress=progress)
         ex.finalise(sim)
         sim.parallel_stats = ex.halo_summary

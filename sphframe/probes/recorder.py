@@ -16,6 +16,7 @@ frame is written.
 """
 from __future__ import annotations
 
+import copy
 import json
 import math
 
@@ -160,6 +161,15 @@ class ProbeRecorder:
                 out[f"probe_{g.name}_force"] = F
                 out[f"probe_{g.name}_moment"] = M if self.dim == 3 else M[0]
         return out
+
+    def restricted(self, rows) -> "ProbeRecorder":
+        """A shallow copy that measures a subset of the particles: the state passed to its :meth:`measure`
+        holds only the rows ``rows`` (global ids, ascending) of the full set (an MPI run's gathered
+        candidates, :mod:`sphframe.parallel.probes`); its group masks are cut to them."""
+        c = copy.copy(self)
+        c._fluid = self._fluid[rows]
+        c._sel = {k: s[rows] for k, s in self._sel.items()}
+        return c
 
     def sample(self, sim) -> None:
         self.buffer.append((float(sim.time), int(sim.step), self.measure(sim)))

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+#: the body particles :func:`pair_force` takes at a time (its fluid candidates are those in each block's box)
+PAIR_FORCE_BLOCK = 128
+
 
 def _diff(a, b, min_image):
     d = np.asarray(a, float) - np.asarray(b, float)
@@ -108,7 +111,7 @@ def surface_height(base, top, axis, x, m, rho, kernel, threshold=0.5, resolution
 
 
 def pair_force(x, v, m, rho, p, body, fluid, kernel, nu=None, eta=0.1, centre=None, min_image=None,
-               block=128):
+               block=PAIR_FORCE_BLOCK):
     r"""Force and moment of the fluid on a body (a wall or obstacle made of particles): minus the
     sum of the body particles' pair forces on the fluid particles,
 
