@@ -223,8 +223,13 @@ class Exchange:
             return v
 
         for name, v in vars(pristine).items():
-            setattr(b, name, cut(v))
+            if name != "force":  # the force of the last evaluation (global: Exchange.wall_force) is kept
+                setattr(b, name, cut(v))
         b.offset, b.count = j0, j1 - j0
+        if isinstance(getattr(b, "_fluid_rows", None), np.ndarray) and isinstance(getattr(b, "_solid", None), np.ndarray):
+            # solid_wall's rows of the fluid (an index array into the full set, of neither length above):
+            # this rank's, from its cut solid mask (the penetration push moves these rows)
+            b._fluid_rows = np.nonzero(~b._solid)[0]
 
     def local_list(self, start, idx, half=False):
         """Called by ``Simulation.neighbours`` on every new list; returns ``(start, idx, accounted)``.
@@ -432,6 +437,17 @@ class Exchange:
         self.comm.Allreduce(self.MPI.IN_PLACE, e, op=self.MPI.SUM)
         return float(e[0])
 
+    def wall_force(self, b, rows) -> np.ndarray:
+        """The sum over all ranks of ``rows`` (per-particle vectors of boundary ``b``'s local slice) over the
+        rows this rank owns: ``SolidWall.force`` on ranks (one ``Allreduce``; collective: every rank calls it
+        at every evaluation, ``Simulation._solid`` being the same list everywhere).  Each rank adds its own
+        rows, then the ranks' sums are added: the serial sum in another order (equal to rounding, about
+        1e-16 of the summed magnitudes; the same value on every rank)."""
+        own = self._is_owned[b.offset:b.offset + b.count]
+        s = np.ascontiguousarray(np.sum(rows[own], axis=0), dtype=float)
+        self.comm.Allreduce(self.MPI.IN_PLACE, s, op=self.MPI.SUM)
+        return s
+
     def check_finite(self, sim) -> None:
         """The blow-up guard on every rank's owned particles; one failure stops all ranks with the same
         error, naming the particle by its global id (the failing particle with the lowest id wins)."""
@@ -550,7 +566,8 @@ class Exchange:
             sim.stats = st
             for b, pristine in self._walls:
                 for name, v in vars(pristine).items():
-                    setattr(b, name, v)
+                    if name != "force":  # the last evaluation's (global) force stays
+                        setattr(b, name, v)
             sim.exchange = None
 
 

@@ -476,7 +476,10 @@ class SolidWall(Boundary):
         sl = slice(self.offset, self.offset + self.count)
         f = sim.fields
         m = f["m"][sl]
-        self.force = np.sum(m[:, None] * (f["dvdt"][sl] - self._g[None, :]), axis=0)
+        if sim.exchange is None:
+            self.force = np.sum(m[:, None] * (f["dvdt"][sl] - self._g[None, :]), axis=0)
+        else:  # on MPI ranks: the owned rows' sum over all ranks (the slice also holds ghosts)
+            self.force = sim.exchange.wall_force(self, m[:, None] * (f["dvdt"][sl] - self._g[None, :]))
         for name, rate in sim.evolved:
             f[rate][sl] = 0.0
             if name in self._state0:
