@@ -55,6 +55,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from .decomposition import RCB, Slabs, slab_axis
+from .gather import gather_full
 from .kernels import (merge_rows, owned_all_finite, owned_list_displacement, owned_max, owned_max_norm,
                       owned_half_list, owned_max_norm2, owned_min_max, owned_rows_list,
                       owned_step_top)
@@ -507,20 +508,16 @@ class Exchange:
 
     # -- output --------------------------------------------------------------------------------
     def gather(self, sim, names) -> dict | None:
-        """The full arrays of ``names`` in global-id order on rank 0 (``None`` elsewhere)."""
+        """The full arrays of ``names`` in global-id order on rank 0 (``None`` elsewhere): the owned rows
+        of every per-particle field as numpy buffers (``Gatherv``, :func:`~sphframe.parallel.gather.gather_full`;
+        before, one pickled ``gather`` of a dict per rank: ``benchmarks/mpi_gather.py``); other fields as they are."""
         f = sim.fields
-        got = self.comm.gather((self.gid[self.own], {k: f[k][self.own] for k in names}), root=0)
-        if self.rank != 0:
+        per = [k for k in names if f[k].ndim and k in self.per_particle]
+        view = self.owned(sim)  # the owned rows, gathered into kept buffers
+        full = gather_full(self.comm, self.gid[self.own], {k: view[k] for k in per}, self.N, root=0)
+        if full is None:
             return None
-        full = {}
-        for k in names:
-            a = f[k]
-            full[k] = np.empty((self.N,) + a.shape[1:], a.dtype) if (a.ndim and k in self.per_particle) else a
-        for gid, part in got:
-            for k in names:
-                if k in self.per_particle:
-                    full[k][gid] = part[k]
-        return full
+        return {k: full[k] if k in full else f[k] for k in names}
 
     def global_stats(self, sim):
         """The run statistics over all ranks: the sums of the counters (the pairs every rank evaluated on
@@ -580,8 +577,10 @@ class GatheredWriter:
         state = None
         if writer is not None:
             samples = writer.probes.samples if writer.probes is not None else None
-            state = (list(writer.fields), writer.frames, writer.last_step, writer.restarted, samples)
-        self.fields, self.frames, self.last_step, self.restarted, samples = exchange.comm.bcast(state, root=0)
+            state = (list(writer.fields), list(writer.dynamic), writer.frames, writer.last_step, writer.restarted,
+                     samples)
+        self.fields, self.dynamic, self.frames, self.last_step, self.restarted, samples = exchange.comm.bcast(state,
+                                                                                                              root=0)
         #: this rank's probe recorder of the full scene (rank 0: the writer's), sampled collectively
         self.probes = writer.probes if writer is not None else probes
         self._forced_at = None
@@ -614,7 +613,7 @@ class GatheredWriter:
             return
         if self.sampler is not None and self.frames == 0 and not self.restarted and self.probes.last_step != sim.step:
             self.sampler.sample(sim)  # the initial state (rank 0's writer then finds it sampled)
-        full = self.ex.gather(sim, self.fields)
+        full = self.ex.gather(sim, self.dynamic)  # the static fields (m, tag) were written with the header
         self._on_root(lambda: self.writer.write_frame(_Proxy(sim, full, self.ex.N)))
         if self.sampler is not None:
             self.sampler.frame_written(sim.step)
