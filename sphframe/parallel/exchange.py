@@ -635,6 +635,10 @@ class GatheredWriter:
     def finish(self, sim, status: str) -> None:
         view = self.ex.global_view(sim, None)
         attrs = self.ex.parallel_attrs(sim)
+        if self.sampler is not None and self.ex.rank == 0:  # the rows the probe samples gathered to rank 0
+            st = self.sampler.stats
+            attrs.update(mpi_probe_samples=st["samples"],
+                         mpi_probe_rows_per_sample=round(st["rows"] / max(st["samples"], 1), 1))
 
         def done():
             from ..output.writer import set_attrs
