@@ -252,7 +252,7 @@ def _payload_bytes(name, a):
     """Bytes a call moves from this rank: the buffer of a buffer call, the pickle of an object call."""
     import pickle
 
-    if name in ("Allreduce", "Isend", "Irecv", "Send", "Recv", "Bcast", "Reduce"):
+    if name in ("Allreduce", "Isend", "Irecv", "Send", "Recv", "Bcast", "Reduce", "Gatherv", "Allgatherv"):
         buf = a[1] if len(a) > 1 and name == "Allreduce" else a[0]
         return int(getattr(buf, "nbytes", 0))
     if name in ("allgather", "gather", "alltoall", "bcast", "allreduce", "reduce", "scatter"):

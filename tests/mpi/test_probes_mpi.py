@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("mpi4py", reason="the MPI tests need mpi4py and an MPI (pip install -e '.[test]' brings both)")
 
-from mpitools import HERE, assert_bitwise_same_run, cli, frames, run, serial  # noqa: E402
+from mpitools import HERE, SCENARIOS, assert_bitwise_same_run, cli, frames, run, serial  # noqa: E402
 
 TANK = HERE / "probes_tank_2d.yaml"
 #: frames every 0.05 in time, samples every 2 steps with a buffer of 4: the buffer forces frames
@@ -88,3 +88,29 @@ def _series(path):
 
     with open_run(str(path)) as ds:
         return probe_series(ds).load()
+
+
+#: the 3D case: scenarios/dam_break_3d.yaml's gauges (heights, a point probe) coarsened, sampled every 3
+#: steps, with forces and 3D moments on the obstacle and on a box of the tank, and the surge front
+DAM3D_GAUGES = """    - {name: F_obstacle, kind: force, group: obstacle, centre: [0.74, 0.5, 0.0]}
+    - {name: F_back, kind: force, group: tank, lower: [3.2, -1.0, -1.0], upper: [5.0, 2.0, 2.0], viscous: false}
+    - {name: front, kind: front, group: water, axis: 0}
+"""
+
+
+@pytest.mark.slow
+def test_probes_3d_two_solid_walls_on_two_ranks(tmp_path):
+    text = (SCENARIOS / "dam_break_3d.yaml").read_text()
+    for a, b in (("spacing: 0.05", "spacing: 0.1"), ("h: 0.06}", "h: 0.12}"), ("  every: 0.005", "  every_steps: 3")):
+        assert a in text
+        text = text.replace(a, b)
+    scen = tmp_path / "dam3d.yaml"
+    scen.write_text(text.rstrip("\n") + "\n" + DAM3D_GAUGES)
+    a, b = tmp_path / "d1.nc", tmp_path / "d2.nc"
+    sets = ["output.every=null", "output.every_steps=20"]
+    serial(scen, a, max_steps=40, sets=sets)
+    run(2, "run", scen, "-o", b, *cli(40, sets))
+    assert_bitwise_same_run(a, b)
+    d, _ = frames(b)
+    m = d["probe_F_back_moment"][d["probe_step"] >= 0]
+    assert m.shape[-1] == 3 and np.all(np.isfinite(m)) and np.abs(m).max() > 1.0
