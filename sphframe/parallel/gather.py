@@ -70,10 +70,13 @@ def gather_full(comm, gid, rows: dict, n: int, root=0):
     got = _gather(comm, gid, rows, root)
     if got is None:
         return None
+    from .kernels import scatter_rows
+
     ids, parts = got
     full = {}
     for k, a in parts.items():
         f = np.empty((n,) + a.shape[1:], a.dtype)
-        f[ids] = a
+        w = int(np.prod(a.shape[1:]))
+        scatter_rows(f.reshape(n, w), a.reshape(len(ids), w), ids)
         full[k] = f
     return full

@@ -5,8 +5,8 @@ order, ghosts in between), so ``a[own]`` would copy every array it touches on ev
 kernels read the rows through the index array instead (benchmarks/mpi_profile.py measured the numpy
 version of the displacement check at 11 ms per step on a 52 000-particle rank, loaded machine).
 Also here: the in-place compaction that empties the ghosts' rows of a neighbour list
-(:func:`owned_rows_list`) and the one-pass merge of a migration's kept and received rows
-(:func:`merge_rows`).  Each kernel is tested against numpy on the gathered rows
+(:func:`owned_rows_list`), the one-pass merge of a migration's kept and received rows
+(:func:`merge_rows`) and the scatter of a gathered frame into global-id order (:func:`scatter_rows`).  Each kernel is tested against numpy on the gathered rows
 (``tests/mpi/test_owned_reductions.py``).
 """
 from __future__ import annotations
@@ -175,6 +175,16 @@ def merge_rows(out, a, keep, b, order, m):
         else:
             for d in range(out.shape[1]):
                 out[j, d] = b[o - m, d]
+
+
+@njit(**JIT)
+def scatter_rows(out, a, ids):
+    """``out[ids[r]] = a[r]`` for every row ``r`` (2-D rows): a gathered frame put in global-id order in one
+    pass (numpy's fancy assignment of the same took 1.5-4 ms per field of 99 856 rows on rank 0)."""
+    for r in range(ids.shape[0]):
+        i = ids[r]
+        for d in range(a.shape[1]):
+            out[i, d] = a[r, d]
 
 
 def owned_half_list(start, idx, is_owned):

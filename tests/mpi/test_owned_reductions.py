@@ -204,3 +204,15 @@ def test_merge_rows_is_the_concatenation_in_order():
     np.testing.assert_array_equal(out, np.concatenate([a[keep], b])[order])
     merge_rows(out[:30], a, keep, b[:0], order[order < 30], 30)  # nothing received
     np.testing.assert_array_equal(out[:30], a[keep][order[order < 30]])
+
+
+def test_scatter_rows_is_numpy_fancy_assignment():
+    from sphframe.parallel.kernels import scatter_rows
+
+    rng = np.random.default_rng(11)
+    ids = rng.permutation(40)
+    for a in (rng.normal(size=(40, 3)), rng.integers(0, 9, size=(40, 1)).astype(np.int32)):
+        out, ref = np.full_like(a, -1), np.full_like(a, -1)
+        ref[ids] = a
+        scatter_rows(out, a, ids)
+        np.testing.assert_array_equal(out, ref)
