@@ -55,6 +55,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from .decomposition import RCB, Slabs, slab_axis
+from .gather import gather_full
 from .kernels import (merge_rows, owned_all_finite, owned_list_displacement, owned_max, owned_max_norm,
                       owned_half_list, owned_max_norm2, owned_min_max, owned_rows_list,
                       owned_step_top)
@@ -223,8 +224,13 @@ class Exchange:
             return v
 
         for name, v in vars(pristine).items():
-            setattr(b, name, cut(v))
+            if name != "force":  # the force of the last evaluation (global: Exchange.wall_force) is kept
+                setattr(b, name, cut(v))
         b.offset, b.count = j0, j1 - j0
+        if isinstance(getattr(b, "_fluid_rows", None), np.ndarray) and isinstance(getattr(b, "_solid", None), np.ndarray):
+            # solid_wall's rows of the fluid (an index array into the full set, of neither length above):
+            # this rank's, from its cut solid mask (the penetration push moves these rows)
+            b._fluid_rows = np.nonzero(~b._solid)[0]
 
     def local_list(self, start, idx, half=False):
         """Called by ``Simulation.neighbours`` on every new list; returns ``(start, idx, accounted)``.
@@ -432,6 +438,17 @@ class Exchange:
         self.comm.Allreduce(self.MPI.IN_PLACE, e, op=self.MPI.SUM)
         return float(e[0])
 
+    def wall_force(self, b, rows) -> np.ndarray:
+        """The sum over all ranks of ``rows`` (per-particle vectors of boundary ``b``'s local slice) over the
+        rows this rank owns: ``SolidWall.force`` on ranks (one ``Allreduce``; collective: every rank calls it
+        at every evaluation, ``Simulation._solid`` being the same list everywhere).  Each rank adds its own
+        rows, then the ranks' sums are added: the serial sum in another order (equal to rounding, about
+        1e-16 of the summed magnitudes; the same value on every rank)."""
+        own = self._is_owned[b.offset:b.offset + b.count]
+        s = np.ascontiguousarray(np.sum(rows[own], axis=0), dtype=float)
+        self.comm.Allreduce(self.MPI.IN_PLACE, s, op=self.MPI.SUM)
+        return s
+
     def check_finite(self, sim) -> None:
         """The blow-up guard on every rank's owned particles; one failure stops all ranks with the same
         error, naming the particle by its global id (the failing particle with the lowest id wins)."""
@@ -491,20 +508,16 @@ class Exchange:
 
     # -- output --------------------------------------------------------------------------------
     def gather(self, sim, names) -> dict | None:
-        """The full arrays of ``names`` in global-id order on rank 0 (``None`` elsewhere)."""
+        """The full arrays of ``names`` in global-id order on rank 0 (``None`` elsewhere): the owned rows
+        of every per-particle field as numpy buffers (``Gatherv``, :func:`~sphframe.parallel.gather.gather_full`;
+        before, one pickled ``gather`` of a dict per rank: ``benchmarks/mpi_gather.py``); other fields as they are."""
         f = sim.fields
-        got = self.comm.gather((self.gid[self.own], {k: f[k][self.own] for k in names}), root=0)
-        if self.rank != 0:
+        per = [k for k in names if f[k].ndim and k in self.per_particle]
+        view = self.owned(sim)  # the owned rows, gathered into kept buffers
+        full = gather_full(self.comm, self.gid[self.own], {k: view[k] for k in per}, self.N, root=0)
+        if full is None:
             return None
-        full = {}
-        for k in names:
-            a = f[k]
-            full[k] = np.empty((self.N,) + a.shape[1:], a.dtype) if (a.ndim and k in self.per_particle) else a
-        for gid, part in got:
-            for k in names:
-                if k in self.per_particle:
-                    full[k][gid] = part[k]
-        return full
+        return {k: full[k] if k in full else f[k] for k in names}
 
     def global_stats(self, sim):
         """The run statistics over all ranks: the sums of the counters (the pairs every rank evaluated on
@@ -550,7 +563,8 @@ class Exchange:
             sim.stats = st
             for b, pristine in self._walls:
                 for name, v in vars(pristine).items():
-                    setattr(b, name, v)
+                    if name != "force":  # the last evaluation's (global) force stays
+                        setattr(b, name, v)
             sim.exchange = None
 
 
@@ -558,10 +572,24 @@ class GatheredWriter:
     """A :class:`~sphframe.output.writer.FrameWriter` on rank 0 fed with gathered frames; every rank
     calls it (collectively), in the same order, with the same ``frames`` / ``last_step``."""
 
-    def __init__(self, exchange, writer):
+    def __init__(self, exchange, writer, probes=None):
         self.ex, self.writer = exchange, writer
-        state = (list(writer.fields), writer.frames, writer.last_step) if writer is not None else None
-        self.fields, self.frames, self.last_step = exchange.comm.bcast(state, root=0)
+        state = None
+        if writer is not None:
+            samples = writer.probes.samples if writer.probes is not None else None
+            state = (list(writer.fields), list(writer.dynamic), writer.frames, writer.last_step, writer.restarted,
+                     samples)
+        self.fields, self.dynamic, self.frames, self.last_step, self.restarted, samples = exchange.comm.bcast(state,
+                                                                                                              root=0)
+        #: this rank's probe recorder of the full scene (rank 0: the writer's), sampled collectively
+        self.probes = writer.probes if writer is not None else probes
+        self._forced_at = None
+        self.sampler = None
+        if self.probes is not None:
+            from .probes import ProbeSampler
+
+            self.probes.samples = samples  # a restart's file fixes it (ProbeRecorder.attach, rank 0)
+            self.sampler = ProbeSampler(exchange, self.probes)
 
     def _on_root(self, fn):
         err = None
@@ -579,14 +607,38 @@ class GatheredWriter:
             raise OutputError(f"rank 0 could not write the output ({msg})")
 
     def write_frame(self, sim) -> None:
-        full = self.ex.gather(sim, self.fields)
+        """Gather a frame and write it (collective), as ``FrameWriter.write_frame``: the probes' first sample
+        with the first frame of a new run; nothing when the probe buffer forced a frame at this very step."""
+        if self._forced_at is not None and self._forced_at == sim.step == self.last_step:
+            return
+        if self.sampler is not None and self.frames == 0 and not self.restarted and self.probes.last_step != sim.step:
+            self.sampler.sample(sim)  # the initial state (rank 0's writer then finds it sampled)
+        full = self.ex.gather(sim, self.dynamic)  # the static fields (m, tag) were written with the header
         self._on_root(lambda: self.writer.write_frame(_Proxy(sim, full, self.ex.N)))
+        if self.sampler is not None:
+            self.sampler.frame_written(sim.step)
         self.frames += 1
         self.last_step = sim.step
+
+    def after_step(self, sim) -> None:
+        """``FrameWriter.after_step`` on every rank: sample the probes when due (collective); write a frame
+        when their buffer is full before the next one."""
+        pr = self.probes
+        if pr is None or not pr.due(sim):
+            return
+        self.sampler.sample(sim)
+        if pr.full():
+            sim.check_finite()
+            self.write_frame(sim)
+            self._forced_at = sim.step
 
     def finish(self, sim, status: str) -> None:
         view = self.ex.global_view(sim, None)
         attrs = self.ex.parallel_attrs(sim)
+        if self.sampler is not None and self.ex.rank == 0:  # the rows the probe samples gathered to rank 0
+            st = self.sampler.stats
+            attrs.update(mpi_probe_samples=st["samples"],
+                         mpi_probe_rows_per_sample=round(st["rows"] / max(st["samples"], 1), 1))
 
         def done():
             from ..output.writer import set_attrs
