@@ -89,3 +89,48 @@ def shell(shape, dim, spacing, thickness, origin, clip=None, periodic=()):
     sel = (phi < _EPS * spacing) & (phi >= -thickness * (1 + 1e-9))  # the surface's points too
     x, phi = x[sel], phi[sel]
     return x, -phi, normals(shape, x, spacing)
+
+
+def rings(center, radius, spacing, thickness, phase: float = 0.5):
+    """Wall particles of a disc (2D) on concentric rings instead of the Cartesian lattice: ring
+    :math:`k = 0, 1, \\dots` at radius :math:`r_k = R - (k + 1/2)\\Delta` (depth :math:`(k + 1/2)\\Delta`, so the
+    outermost ring lies half a spacing inside the surface, as the first layer of a flat wall on the lattice
+    does, Adami et al. 2012), down to the depth ``thickness``, with :math:`n_k = \\max(1, \\mathrm{round}(2\\pi
+    r_k/\\Delta))` points at the angles :math:`\\theta_{k,j} = 2\\pi (j + \\mathrm{phase}\\,(k \\bmod 2))/n_k`
+    (every other ring turned by ``phase`` of its angular spacing); a ring with
+    :math:`r_k < \\Delta/2` becomes one point at the centre.  Each point stands for an area :math:`2\\pi r_k
+    \\Delta / n_k \\approx \\Delta^2`.  Returns the points, their depth :math:`R - r_k` and the outward
+    (radial) unit normals, as :func:`shell`.
+
+    Why: the lattice points inside a circle form a staircase whose area-equivalent radius is not
+    :math:`R` (+0.9 % at :math:`R = 5\\Delta` on a lattice centred on the disc) and whose no-slip steps make
+    the body rougher than the circle; rings place every wall particle at the same depth below the
+    surface (docs/engineering.md, "Flow past a cylinder").  Reference: Adami, Hu & Adams (2012) JCP 231,
+    7057 (dummy particles half a spacing and more below the wall); PySPH's ``flow_past_cylinder_2d``
+    example builds its cylinder of rings too (there the outermost ring lies on the surface)."""
+    c = np.asarray(center, float)
+    if c.shape != (2,):
+        raise ValueError("the 'rings' layout is for a circle in 2D")
+    pts, depth = [], []
+    k = 0
+    while (k + 0.5) * spacing <= thickness * (1 + 1e-9):
+        r = radius - (k + 0.5) * spacing
+        if r < 0.5 * spacing:
+            if r > -0.5 * spacing:
+                pts.append(c[None, :])
+                depth.append([radius])
+            break
+        n = max(1, int(round(2 * np.pi * r / spacing)))
+        th = 2 * np.pi * (np.arange(n) + phase * (k % 2)) / n
+        pts.append(c + r * np.stack([np.cos(th), np.sin(th)], axis=1))
+        depth.append(np.full(n, radius - r))
+        k += 1
+    x = np.concatenate(pts) if pts else np.zeros((0, 2))
+    d = np.concatenate([np.asarray(a, float) for a in depth]) if depth else np.zeros(0)
+    rel = x - c
+    nr = np.linalg.norm(rel, axis=1)
+    nrm = np.zeros_like(x)
+    ok = nr > 1e-12 * spacing
+    nrm[ok] = rel[ok] / nr[ok, None]
+    nrm[~ok, -1] = 1.0
+    return x, d, nrm

@@ -142,6 +142,10 @@ class SolidWallParams(BoundaryParams):
     thickness: float | None = Field(
         None, gt=0, description="depth of the wall layer (default: the largest neighbour cut-off of the scene's "
         "terms and equation of state, long-range cohesion included)", json_schema_extra={"units": "length"})
+    layout: Literal["lattice", "rings"] = Field(
+        "lattice", description="where the wall particles stand: 'lattice': the fluid's lattice points inside the "
+        "solid (the default); 'rings': a circle (2D) only, concentric rings at depths (k + 1/2) spacing below its "
+        "surface, every particle at the same depth (sphframe.geometry.rings)")
     spacing: float | None = Field(None, gt=0, description="wall lattice spacing (default: the fluid's)",
                                   json_schema_extra={"units": "length"})
     origin: list[float] | None = Field(None, description="lattice origin (default: the domain's lower corner, as "
@@ -167,7 +171,8 @@ class SolidWall(Boundary):
     a prescribed motion.
 
     The wall particles are the fluid's lattice points inside the solid within ``thickness`` of its
-    surface (:func:`sphframe.geometry.shell`), each with the outward unit normal
+    surface (:func:`sphframe.geometry.shell`; for a circle in 2D with ``layout: rings``, concentric rings
+    at depths :math:`(k + 1/2)\\Delta`, :func:`sphframe.geometry.lattice.rings`), each with the outward unit normal
     :math:`n_w = \\nabla\\phi/|\\nabla\\phi|` of the solid's signed distance.  Before every pair loop that
     reads them, each wall particle takes from its fluid neighbours :math:`f` (Shepard sums, Adami et
     al. 2012 eqs. 22-28):
@@ -255,8 +260,14 @@ class SolidWall(Boundary):
         self._dp = dp
         if not dp:
             raise ValueError("give the wall 'spacing': the initial conditions define no particle spacing")
-        x, depth, nrm = _lat.shell(p.region, dim, dp, self.thickness(context, dp), self.origin(context),
-                                   clip=context.bounds, periodic=context.periodic)
+        if p.layout == "rings":
+            if dim != 2 or getattr(p.region, "type", None) not in ("circle", "sphere"):
+                raise ValueError("layout: rings needs a circle in 2D as the region ({type: circle, center, radius}); "
+                                 "for other solids use layout: lattice")
+            x, depth, nrm = _lat.rings(p.region.center, p.region.radius, dp, self.thickness(context, dp))
+        else:
+            x, depth, nrm = _lat.shell(p.region, dim, dp, self.thickness(context, dp), self.origin(context),
+                                       clip=context.bounds, periodic=context.periodic)
         if len(x) == 0:
             raise ValueError(f"the region holds no lattice point at spacing {dp:g} within the wall thickness")
         for name, vec in (("acceleration", p.acceleration),):
