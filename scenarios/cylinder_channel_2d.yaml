@@ -5,7 +5,8 @@
 # Reference c_D = 5.57953, c_L = 0.010618 (bounds 5.57-5.59, 0.0104-0.0110), c = 2 F / (rho U^2 D).
 # SPH form: open_boundary (velocity inlet buffer before x = 0, zero-gradient outlet buffer after x = 2.2, the
 # particles leaving re-enter in the inlet buffer), the inflow ramped as sin^2(pi t / 3) over the first 1.5 s
-# from a fluid at rest; walls and cylinder are solid_wall geometry (Adami et al. 2012); Tait with
+# from a fluid at rest; walls and cylinder are solid_wall geometry (Adami et al. 2012), the cylinder's wall
+# particles on concentric rings half a spacing and more below its surface (layout: rings); Tait with
 # c0 = 10 U_m, delta-SPH density diffusion (plugin sphframe-delta-sph) against the acoustic noise.
 # Spacing 0.01 = D/10 (h = dx, quintic spline, cut-off 0.03; inlet buffer 0.07 wide, outlet buffer 0.2: its part beyond the cut-off is the reserve of particles that the compressed fluid holds more, taken before the outflow starts); the force on the cylinder is
 # the sum of the pair forces on its wall particles (sphframe.analysis.forces, python -m sphframe.analysis.forces).
@@ -26,6 +27,7 @@ boundaries:
   - name: solid_wall
     group: cylinder
     region: {type: circle, center: [0.2, 0.2], radius: 0.05}
+    layout: rings                     # wall particles on rings at depths (k + 1/2) dx, not the lattice's staircase (c_D -6 %)
 particles:
   - group: fluid
     initial_condition:

@@ -31,3 +31,56 @@ def test_schaefer_turek_1996_2d1_drag():
     assert abs(r["c_L_mean"]) < 0.5, r["c_L_mean"]
     assert abs(r["U_mean_late"] - 0.2) < 0.002, r["U_mean_late"]
     assert r["holes"] == 0
+
+
+def test_rings_layout_places_every_wall_particle_at_its_ring_depth():
+    """``sphframe.geometry.lattice.rings``: ring k at r = R - (k + 1/2) dx, every particle at that depth with the
+    radial unit normal, n_k = round(2 pi r_k / dx) points a ring (so each stands for ~dx^2 of the annulus),
+    down to the thickness; a naive reference built here point by point."""
+    import numpy as np
+
+    from sphframe.geometry.lattice import rings
+
+    c, R, dx, th = np.array([0.2, 0.2]), 0.05, 0.01, 0.03
+    x, depth, n = rings(c, R, dx, th)
+    ref = []
+    for k in range(3):  # depths 0.005, 0.015, 0.025 <= 0.03
+        r = R - (k + 0.5) * dx
+        m = int(round(2 * np.pi * r / dx))
+        ref += [c + r * np.array([np.cos(2 * np.pi * (j + 0.5 * (k % 2)) / m), np.sin(2 * np.pi * (j + 0.5 * (k % 2)) / m)])
+                for j in range(m)]
+    ref = np.array(ref)
+    assert x.shape == ref.shape and np.allclose(x, ref, atol=1e-15)
+    rr = np.linalg.norm(x - c, axis=1)
+    assert np.allclose(depth, R - rr) and np.allclose(sorted(set(np.round(depth, 12))), [0.005, 0.015, 0.025])
+    assert np.allclose(np.linalg.norm(n, axis=1), 1.0) and np.allclose(n * rr[:, None], x - c)
+    annulus = np.pi * (R**2 - (R - 3 * dx) ** 2)
+    assert abs(len(x) * dx**2 / annulus - 1) < 0.02  # each particle ~ dx^2 of the annulus
+    # down to the centre: the last ring below dx/2 becomes one point at the centre
+    x2, d2, _ = rings(c, 0.025, 0.01, 1.0)  # rings at r = 0.02 (13 points), 0.01 (6), the centre (1)
+    assert np.allclose(x2[-1], c) and np.isclose(d2[-1], 0.025) and len(x2) == 13 + 6 + 1
+
+
+def test_rings_layout_in_the_cylinder_scene_and_its_refusal():
+    """The scenario's cylinder (``layout: rings``): its particles at 0.045, 0.035, 0.025 from the centre, the
+    fluid (the lattice outside r = 0.05) no nearer to them than half a spacing; the channel walls keep the
+    lattice.  ``layout: rings`` on a solid that is not a circle is a ScenarioError naming boundaries[1]."""
+    import numpy as np
+
+    from sphframe.errors import ScenarioError
+    from sphframe.scenario.build import build_from_file
+
+    sim = build_from_file(str(CYL), SHORT)
+    off = {name: (o, n) for name, o, n in sim.groups}
+    o, n = off["cylinder"]
+    xc = sim.fields["x"][o:o + n]
+    assert np.allclose(sorted(set(np.round(np.linalg.norm(xc - [0.2, 0.2], axis=1), 12))), [0.025, 0.035, 0.045])
+    of, nf = off["fluid"]
+    xf = sim.fields["x"][of:of + nf]
+    near = np.min(np.linalg.norm(xf[:, None, :] - xc[None, :, :], axis=2))
+    assert 0.005 <= near < 0.01, near
+    ow, nw = off["channel_walls"]
+    yw = sim.fields["x"][ow:ow + nw, 1]
+    assert np.allclose(np.sort(np.unique(np.round(yw[yw < 0], 12))), [-0.025, -0.015, -0.005])
+    with pytest.raises(ScenarioError, match=r"boundaries\[1\].*layout: rings needs a circle"):
+        build_from_file(str(CYL), SHORT + ["boundaries.1.layout=rings"])
