@@ -6,7 +6,8 @@ sphframe.analysis.forces).
 
 The slow test runs the scenario as it is (full channel, D/10) to t = 6 (inflow ramped over 1.5) and averages
 over t in [3, 6].  Measured (docs/engineering.md, "Flow past a cylinder"): c_D = 5.750 +- 0.032 (+3.0 %; with
-the lattice's staircase cylinder, layout: lattice, the shortened channel gave +6.8 % where rings give +0.5 %),
+the lattice's staircase cylinder, layout: lattice, the shortened channel gave +6.8 % where rings give +0.5 %;
+at D/14.9 the full channel gives +5.0 %: not converged in dx),
 c_L = +0.065 +- 0.030, the lift still buried in an acoustic oscillation (standard deviation 0.48, fifty times
 the reference lift), mean inflow speed 0.1983.  The bounds are what was measured with a margin: c_D within
 4 % of 5.58, |c_L| < 0.3 (only that the lift is not of order one), the mean inflow speed within 1.5 % of
