@@ -145,7 +145,7 @@ class SolidWallParams(BoundaryParams):
     layout: Literal["lattice", "rings"] = Field(
         "lattice", description="where the wall particles stand: 'lattice': the fluid's lattice points inside the "
         "solid (the default); 'rings': a circle (2D) only, concentric rings at depths (k + 1/2) spacing below its "
-        "surface, every particle at the same depth (sphframe.geometry.rings)")
+        "surface, every particle at the same depth (sphframe.geometry.lattice.rings)")
     spacing: float | None = Field(None, gt=0, description="wall lattice spacing (default: the fluid's)",
                                   json_schema_extra={"units": "length"})
     origin: list[float] | None = Field(None, description="lattice origin (default: the domain's lower corner, as "
