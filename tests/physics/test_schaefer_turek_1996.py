@@ -5,7 +5,7 @@ below its surface, ``layout: rings``; the force from the pair forces on the cyli
 sphframe.analysis.forces).
 
 The slow test runs the scenario as it is (full channel, D/10) to t = 6 (inflow ramped over 1.5) and averages
-over t in [3, 6].  Measured (docs/engineering.md, "Flow past a cylinder"): c_D = 5.750 +- 0.032 (+3.0 %; with
+over t in [3, 6].  Measured (docs/engineering.md, "Flow past a cylinder"): c_D = 5.750 +- 0.032 (+3.05 %; with
 the lattice's staircase cylinder, layout: lattice, the shortened channel gave +6.8 % where rings give +0.5 %;
 at D/14.9 the full channel gives +5.0 %: not converged in dx),
 c_L = +0.065 +- 0.030, the lift still buried in an acoustic oscillation (standard deviation 0.48, fifty times
