@@ -98,11 +98,15 @@ METRICS: dict[str, Metric] = {
         "two slabs brought into contact: largest and mean |T - T_exact| over |T_R - T_L| against the diffusing "
         "periodic square wave (sphframe.analysis.errors.heat_slabs_errors); choose it with --metric heat_slabs"),
     "collision": Metric(
-        "collision", "sphframe.analysis.collision:collision_metric", ("outcome", "n_fragments", "separation", "across", "receding"),
-        "outcome", "binary drop collision: outcome of the last state, 0 coalescence, 1 reflexive separation, 2 "
-        "stretching separation, 3 lateral separation (across the impact axis); fragments, signed separation along the impact axis, "
-        "offset across it, receding (1) or not "
-        "(sphframe.analysis.collision.collision_metric); choose it with --metric collision"),
+        "collision", "sphframe.analysis.collision:collision_metric",
+        ("outcome", "settled", "provisional", "t_settled", "held", "t_merge", "merges", "pinch_offs", "t_pinch",
+         "separation", "across", "angle", "last_frame_outcome", "end_separation", "end_across", "receding", "n_fragments"),
+        "outcome", "binary drop collision, classified from its whole trajectory (sampled every 0.5): 0 coalescence, "
+        "1 reflexive separation, 2 stretching separation, 3 lateral separation (across the impact axis), 4 no merge, "
+        "5 undetermined (the last outcome held less than the settle time, 60); merge and pinch-off events, the "
+        "offsets at the deciding pinch-off, the last frame's own class "
+        "(sphframe.analysis.collision.collision_metric); choose it with --metric collision",
+        observer="sphframe.analysis.collision:collision_tracker"),
     "dam_break_front": Metric(
         "dam_break_front", "sphframe.analysis.dam_break:martin_moyce_front_metric",
         ("front_error_max", "front_error_rms", "front_error_mean", "front_points"), "front_error_rms",
@@ -145,10 +149,25 @@ LONG_NAMES = {
     "l1_velocity": "L1 error of the velocity on [0, 1]",
     "l1_pressure": "L1 error of the pressure on [0, 1]",
     "error": "why the case failed (empty when it ran)",
-    "outcome": "collision outcome: 0 coalescence, 1 reflexive separation, 2 stretching separation, 3 lateral separation",
+    "outcome": "collision outcome from the whole trajectory: 0 coalescence, 1 reflexive separation, 2 stretching "
+               "separation, 3 lateral separation, 4 no merge, 5 undetermined (not settled)",
+    "settled": "1 when the last provisional outcome held for at least the settle time (60) up to the end",
+    "provisional": "outcome code the last frame points to, settled or not (NaN: the drops still approach)",
+    "t_settled": "time at which the outcome had held for the settle time (NaN: not settled)",
+    "held": "how long the last provisional outcome had held at the end",
+    "t_merge": "first time the drops formed one body (NaN: never)",
+    "merges": "number of merge events (to one body)",
+    "pinch_offs": "number of pinch-off events (one body to two or more)",
+    "t_pinch": "time of the pinch-off that began the last separated period (NaN: none)",
     "n_fragments": "fragments with at least 10 % of the particles at the end",
-    "separation": "distance of drop A's fragment beyond drop B's along the relative velocity (negative: reflexive)",
-    "across": "offset of drop A's fragment from drop B's across the relative velocity (signed, 2D: +90 degrees)",
+    "separation": "at the deciding pinch-off: distance of drop A's fragment beyond drop B's along the relative "
+                  "velocity (negative: reflexive)",
+    "across": "at the deciding pinch-off: offset of drop A's fragment from drop B's across the relative velocity "
+              "(signed, 2D: +90 degrees)",
+    "angle": "at the deciding pinch-off: angle of the fragments' offset off the impact axis, degrees",
+    "last_frame_outcome": "the one-frame classification of the last state (0-3, as outcome)",
+    "end_separation": "separation of the two largest fragments along the relative velocity at the end",
+    "end_across": "their offset across the relative velocity at the end",
     "receding": "1 when the two largest fragments move apart at the end",
     "front_error_max": "largest Z_sim - Z_exp of the surge front at Martin & Moyce's times (signed), in column widths",
     "front_error_rms": "RMS of Z_sim - Z_exp of the surge front at Martin & Moyce's times, in column widths",

@@ -30,6 +30,35 @@ across the axis, :math:`a = (\mathbf x_{cm}^{F_A} - \mathbf x_{cm}^{F_B}) \cdot 
 :math:`\hat n` the unit normal to :math:`\hat u` (:math:`\hat n = (-\hat u_y, \hat u_x)` in 2D; in 3D
 :math:`|\Delta\mathbf x - s\hat u|`, unsigned), is returned as ``across``: with :math:`s` it says
 where the fragments lie, not only which class the 60-degree rule gives.
+
+**The whole trajectory** (:func:`classify_history`, :class:`CollisionTracker`, the study metric
+``collision``).  One frame cannot tell a merged body that will split again from a coalescence, nor
+the direction in which a pair of fragments broke apart from the one it has turned to since (a
+rotating pair that split at 72 degrees off the axis reads "reflexive" a few dozen time units later).
+So the frames of the run are sampled (every ``every`` time units) and each frame is reduced to its
+bodies (:func:`frame_bodies`: the fragments with at least ``min_fraction`` of the particles, their
+mass, their number of A's particles, centre of mass and velocity).  Between consecutive frames every
+change of the number of bodies is an **event**: ``merge`` (to one body), ``pinch_off`` (from one body
+to two or more), ``break_up`` / ``join`` (between two or more).  A pinch-off carries the split of the
+two largest fragments' offset along and across :math:`\hat u` *at that frame*, and its class by the
+rules above.  The **provisional outcome** of each frame is
+
+* ``coalescence`` while one body remains after a merge (or one body from the start);
+* after a merge, while two or more bodies exist: the class of the pinch-off that began this
+  separated period;
+* before any merge, ``no_merge`` (the drops never became one body: a miss or a bounce) once the two
+  largest bodies recede, :math:`\Delta\mathbf v\cdot\Delta\mathbf x > 0`, else still approaching.
+
+The run's outcome is the last frame's provisional outcome **if it has held without a break for at
+least ``settle_time``** up to the last frame (``settled``; ``t_settled`` = the start of that run of
+frames + ``settle_time``); otherwise, or while the drops are still approaching, it is
+``undetermined``.  ``settle_time`` is stated by the caller; :data:`SETTLE_TIME` (used by the study
+metric) is 60 time units, about one n = 2 oscillation period of the merged drop of the map
+(:math:`2\pi\sqrt{\rho R_m^3/(6\sigma)}` = 60.7 for :math:`R_m = \sqrt2\,7.06`,
+:math:`\rho = 1.834`, :math:`\sigma = 3.27`, the 2D capillary frequency
+:math:`\omega_n^2 = n(n^2-1)\sigma/(\rho R^3)`): a merged body that has not split within one period
+of its fundamental mode is called coalesced.  That choice is a stated convention, not a proof that
+nothing changes later.
 """
 from __future__ import annotations
 
@@ -38,7 +67,10 @@ import numpy as np
 from .drops import clusters
 
 #: outcome names and the numeric codes a study records
-OUTCOMES = {"coalescence": 0, "reflexive_separation": 1, "stretching_separation": 2, "lateral_separation": 3}
+OUTCOMES = {"coalescence": 0, "reflexive_separation": 1, "stretching_separation": 2, "lateral_separation": 3,
+            "no_merge": 4, "undetermined": 5}
+#: the study metric's settle time (time units; see the module docstring)
+SETTLE_TIME = 60.0
 
 
 def classify_collision(x, v, m, in_a, u_rel, link, min_fraction=0.1):
@@ -87,18 +119,200 @@ def classify_collision(x, v, m, in_a, u_rel, link, min_fraction=0.1):
     return out
 
 
-def collision_metric(sim) -> dict:
-    """Study metric (``sphframe study --metric collision``): classify the last state of a finished
-    two-group collision run.  Drop A is the first group, B the second; the relative velocity before
-    the impact is read from the groups' initial-condition ``velocity`` parameters (else the current
-    centre-of-mass velocities); ``link`` is 2.5 times the initial particle spacing."""
-    (_, oa, na), (_, ob, nb) = sim.groups[:2]
-    x, v, m = sim.fields["x"], sim.fields["v"], sim.fields["m"]
-    sel = np.zeros(len(x), bool)
-    sel[oa:oa + na] = True
-    sel[ob:ob + nb] = True
-    in_a = np.zeros(len(x), bool)
-    in_a[oa:oa + na] = True
+def frame_bodies(x, v, m, in_a, link, min_fraction=0.1) -> list:
+    """The bodies of one frame, largest first: the connected components of the graph linking particles
+    closer than ``link`` with at least ``min_fraction`` of the particles.  Each is a dict: ``n``
+    (particles), ``n_a`` (of them drop A's), ``mass``, ``cm`` and ``v`` (centre of mass and its velocity)."""
+    x, v, m = np.asarray(x, float), np.asarray(v, float), np.asarray(m, float)
+    in_a = np.asarray(in_a, bool)
+    labels = clusters(x, link)
+    counts = np.bincount(labels)
+    big = np.flatnonzero(counts >= min_fraction * len(x))
+    big = big[np.argsort(-counts[big], kind="stable")]
+    out = []
+    for b in big:
+        sel = labels == b
+        M = float(m[sel].sum())
+        out.append({"n": int(sel.sum()), "n_a": int(in_a[sel].sum()), "mass": M,
+                    "cm": (m[sel, None] * x[sel]).sum(0) / M, "v": (m[sel, None] * v[sel]).sum(0) / M})
+    return out
+
+
+def pair_offset(bodies, u_rel) -> dict:
+    r"""The two largest bodies of a frame (:func:`frame_bodies`, at least two): :math:`F_A` is the one with
+    the larger share of drop A's particles.  Returns ``separation`` (s) and ``across`` (a) of
+    :math:`\mathbf x^{F_A} - \mathbf x^{F_B}` along and across :math:`\hat u` (module docstring),
+    ``angle`` (degrees off the impact axis, 0-90), ``outcome`` (the separation class by the 60-degree rule
+    and the sign of s), ``receding`` and ``a_share`` (the fraction of :math:`F_A`'s particles that are A's: 1 when
+    the original drops came apart whole, 0.5 when each fragment is half of each drop)."""
+    f1, f2 = bodies[0], bodies[1]
+    if f1["n_a"] / f1["n"] < f2["n_a"] / f2["n"]:
+        f1, f2 = f2, f1
+    u = np.asarray(u_rel, float)
+    u = u / np.linalg.norm(u)
+    dx, dv = f1["cm"] - f2["cm"], f1["v"] - f2["v"]
+    s = float(dx @ u)
+    across = float(dx @ np.array([-u[1], u[0]])) if len(u) == 2 else float(np.linalg.norm(dx - s * u))
+    if abs(s) < 0.5 * float(np.linalg.norm(dx)):
+        kind = "lateral_separation"
+    else:
+        kind = "stretching_separation" if s > 0 else "reflexive_separation"
+    return {"separation": s, "across": across, "angle": float(np.degrees(np.arctan2(abs(across), abs(s)))),
+            "outcome": kind, "receding": bool(dv @ dx > 0), "a_share": f1["n_a"] / f1["n"]}
+
+
+def classify_history(times, frames, u_rel, settle_time) -> dict:
+    """Classify a collision from its whole sampled trajectory (the rules: module docstring).
+
+    ``times`` (T,) increasing; ``frames``: per time the list of :func:`frame_bodies`; ``u_rel``: A's
+    velocity minus B's before the impact; ``settle_time``: how long the last provisional outcome must have
+    held, up to the last frame, to be called.  Returns a dict: ``outcome`` (a key of :data:`OUTCOMES`,
+    ``undetermined`` when not settled), ``code``, ``provisional`` (the last frame's provisional outcome,
+    also when not settled), ``settled``, ``held_since`` (first time of the last unbroken run of that
+    provisional outcome), ``held`` (its length up to the last frame), ``t_settled`` (held_since +
+    settle_time, NaN when not settled), ``events`` (list of dicts: ``t``, ``kind``, ``bodies_before``,
+    ``bodies_after``, and for two or more bodies after it the :func:`pair_offset` of that frame),
+    ``n_merges``, ``n_pinch_offs``, ``t_first_merge`` (NaN: never), ``pinch`` (the pinch-off that began
+    the last separated period, None otherwise), ``last`` (the :func:`pair_offset` of the last frame, None
+    with one body), ``n_fragments`` (bodies in the last frame), ``settle_time``."""
+    t = np.asarray(times, float)
+    if len(t) == 0 or len(frames) != len(t):
+        raise ValueError("classify_history needs one list of bodies per time, and at least one time")
+    events, prov = [], []
+    merged, current, pinch = False, None, None
+    for k, bodies in enumerate(frames):
+        n = len(bodies)
+        if k > 0 and n != len(frames[k - 1]):
+            n0 = len(frames[k - 1])
+            kind = "merge" if n == 1 else ("pinch_off" if n0 == 1 else ("break_up" if n > n0 else "join"))
+            ev = {"t": float(t[k]), "kind": kind, "bodies_before": n0, "bodies_after": n}
+            if n >= 2:
+                ev.update(pair_offset(bodies, u_rel))
+            events.append(ev)
+        if n == 1:
+            merged, current, pinch = True, None, None
+            prov.append("coalescence")
+        elif n == 0:  # nothing big enough left (all vapour): nothing to call
+            prov.append("undetermined")
+        else:
+            off = pair_offset(bodies, u_rel)
+            if not merged:
+                prov.append("no_merge" if off["receding"] else "approaching")
+            else:
+                if current is None:  # the frame of the pinch-off that begins this separated period
+                    current = off["outcome"]
+                    pinch = dict(off, t=float(t[k]))
+                prov.append(current)
+    last = prov[-1]
+    k0 = len(prov) - 1
+    while k0 > 0 and prov[k0 - 1] == last:
+        k0 -= 1
+    held = float(t[-1] - t[k0])
+    settled = last in OUTCOMES and last != "undetermined" and held >= settle_time - 1e-9 * max(1.0, settle_time)
+    outcome = last if settled else "undetermined"
+    merges = [e for e in events if e["kind"] == "merge"]
+    if len(frames[0]) == 1:
+        merges = [{"t": float(t[0])}] + merges
+    return {"outcome": outcome, "code": OUTCOMES[outcome], "provisional": last, "settled": bool(settled),
+            "held_since": float(t[k0]), "held": held, "t_settled": float(t[k0] + settle_time) if settled else float("nan"),
+            "events": events, "n_merges": len(merges), "n_pinch_offs": sum(e["kind"] == "pinch_off" for e in events),
+            "t_first_merge": merges[0]["t"] if merges else float("nan"),
+            "pinch": pinch if len(frames[-1]) >= 2 and merged else None,
+            "last": pair_offset(frames[-1], u_rel) if len(frames[-1]) >= 2 else None,
+            "n_fragments": len(frames[-1]), "settle_time": float(settle_time)}
+
+
+class CollisionTracker:
+    """Samples a two-drop collision run every ``every`` time units into :func:`frame_bodies` (a
+    ``progress`` callback of :meth:`Simulation.run`, the observer of the ``collision`` study metric), and
+    classifies the trajectory with :func:`classify_history`.  Drop A is the first particle group, B the
+    second; ``link`` defaults to 2.5 times the run's particle spacing; ``u_rel`` to the groups'
+    initial-condition velocities (else their centre-of-mass velocities when the tracker is made)."""
+
+    def __init__(self, sim=None, every=0.5, link=None, min_fraction=0.1, u_rel=None, in_a=None):
+        self.every, self.min_fraction = float(every), float(min_fraction)
+        self.times, self.frames = [], []
+        self.link, self.u_rel, self.in_a, self.sel = link, u_rel, in_a, None
+        self._next = -np.inf
+        if sim is not None:
+            self._setup(sim)
+            self(sim)
+
+    def _setup(self, sim):
+        (_, oa, na), (_, ob, nb) = sim.groups[:2]
+        n = len(sim.fields["x"])
+        self.sel = np.zeros(n, bool)
+        self.sel[oa:oa + na] = True
+        self.sel[ob:ob + nb] = True
+        in_a = np.zeros(n, bool)
+        in_a[oa:oa + na] = True
+        self.in_a = in_a[self.sel]
+        if self.link is None:
+            dp = getattr(sim.context, "dp", None) or 1.0
+            self.link = 2.5 * float(dp)
+        if self.u_rel is None:
+            self.u_rel = _initial_relative_velocity(sim, oa, na, ob, nb)
+
+    def __call__(self, sim, *args) -> None:
+        """Record the frame when at least ``every`` has passed since the last record."""
+        if self.sel is None:
+            self._setup(sim)
+        if sim.time < self._next:
+            return
+        f = sim.fields
+        self.record(sim.time, f["x"][self.sel], f["v"][self.sel], f["m"][self.sel])
+
+    def record_now(self, sim) -> None:
+        """Record the present state unless it is the last one recorded (e.g. at the end of a run)."""
+        if not self.times or sim.time > self.times[-1]:
+            self._next = -np.inf
+            self(sim)
+
+    def record(self, t, x, v, m) -> None:
+        self.times.append(float(t))
+        self.frames.append(frame_bodies(x, v, m, self.in_a, self.link, self.min_fraction))
+        self._next = float(t) + self.every * (1.0 - 1e-9)
+
+    def result(self, settle_time=SETTLE_TIME) -> dict:
+        return classify_history(self.times, self.frames, self.u_rel, settle_time)
+
+
+def collision_tracker(sim) -> CollisionTracker:
+    """The ``collision`` study metric's observer: a :class:`CollisionTracker` sampling every 0.5."""
+    return CollisionTracker(sim)
+
+
+def history_from_run(ds, every=None, link=None, min_fraction=0.1, u_rel=None, groups=None) -> CollisionTracker:
+    """A :class:`CollisionTracker` filled from the frames of a written run (an :class:`xarray.Dataset` of
+    :func:`sphframe.open_run` with positions ``x``, velocities ``v`` and particle groups); ``every``
+    (default: every frame) thins the frames; ``link`` defaults to 2.5 times the run's
+    ``particle_spacing`` attribute; ``u_rel`` to the two groups' centre-of-mass velocity difference in
+    the first frame."""
+    from .rotation import group_masks
+
+    a, b = group_masks(ds, groups)
+    sel = a | b
+    m = np.asarray(ds["m"].values, float)
+    m = m[0] if m.ndim == 2 else m
+    if link is None:
+        link = 2.5 * float(ds.attrs.get("particle_spacing", 1.0))
+    x, v = ds["x"].values, ds["v"].values
+    if u_rel is None:
+        va = (m[a, None] * v[0][a]).sum(0) / m[a].sum()
+        vb = (m[b, None] * v[0][b]).sum(0) / m[b].sum()
+        u_rel = va - vb
+    tr = CollisionTracker(every=0.0 if every is None else every, link=link, min_fraction=min_fraction,
+                          u_rel=u_rel, in_a=a[sel])
+    tr.sel = sel
+    for k, tk in enumerate(np.asarray(ds["time"].values, float)):
+        if tk >= tr._next:
+            tr.record(tk, x[k][sel], v[k][sel], m[sel])
+    return tr
+
+
+def _initial_relative_velocity(sim, oa, na, ob, nb):
+    """A's velocity minus B's from the groups' initial-condition ``velocity`` parameters, else from the
+    current centre-of-mass velocities."""
     u_rel = None
     try:
         ics = [g.initial_condition for g in sim.scenario.particles[:2]]
@@ -107,13 +321,45 @@ def collision_metric(sim) -> dict:
     except Exception:  # noqa: BLE001 - fall back on the current motion
         u_rel = None
     if u_rel is None or not np.linalg.norm(u_rel) > 0:
+        m, v = sim.fields["m"], sim.fields["v"]
         va = (m[oa:oa + na, None] * v[oa:oa + na]).sum(0) / m[oa:oa + na].sum()
         vb = (m[ob:ob + nb, None] * v[ob:ob + nb]).sum(0) / m[ob:ob + nb].sum()
         u_rel = va - vb
-    dp = getattr(sim.context, "dp", None) or 1.0
-    r = classify_collision(x[sel], v[sel], m[sel], in_a[sel], u_rel, link=2.5 * dp)
-    return {"outcome": float(r["code"]), "n_fragments": float(r["n_fragments"]), "separation": r["separation"],
-            "across": r["across"], "receding": float(r["receding"])}
+    return u_rel
+
+
+def collision_metric(sim, tracker=None) -> dict:
+    """Study metric (``sphframe study --metric collision``): classify a finished two-group collision run
+    from its whole trajectory (:class:`CollisionTracker`, sampled every 0.5 during the run, plus the last
+    state; :func:`classify_history` with :data:`SETTLE_TIME`).  Drop A is the first group, B the second;
+    the relative velocity before the impact is read from the groups' initial-condition ``velocity``
+    parameters (else the centre-of-mass velocities); ``link`` is 2.5 times the initial particle spacing.
+    Without a tracker only the last state is known, which cannot settle anything: ``undetermined``.
+
+    Recorded: ``outcome`` (code of :data:`OUTCOMES`), ``settled`` (1/0), ``provisional`` (the last frame's
+    provisional outcome's code, NaN while approaching), ``t_settled``, ``held`` (how long that outcome had
+    held at the end), ``t_merge`` (first merge), ``merges``, ``pinch_offs``, ``t_pinch``,
+    ``separation``, ``across`` and ``angle`` of the pinch-off that began the last separated period (NaN
+    without one), ``last_frame_outcome`` (the one-frame :func:`classify_collision` of the last state, as
+    the metric gave before), ``end_separation``, ``end_across``, ``receding`` (of the last state) and
+    ``n_fragments`` (bodies in the last state)."""
+    if tracker is None:
+        tracker = CollisionTracker()
+    tracker.record_now(sim)
+    r = tracker.result(SETTLE_TIME)
+    f = sim.fields
+    last = classify_collision(f["x"][tracker.sel], f["v"][tracker.sel], f["m"][tracker.sel], tracker.in_a,
+                              tracker.u_rel, link=tracker.link, min_fraction=tracker.min_fraction)
+    pinch = r["pinch"] or {}
+    nan = float("nan")
+    return {"outcome": float(r["code"]), "settled": float(r["settled"]),
+            "provisional": float(OUTCOMES[r["provisional"]]) if r["provisional"] in OUTCOMES else nan,
+            "t_settled": r["t_settled"], "held": r["held"], "t_merge": r["t_first_merge"],
+            "merges": float(r["n_merges"]), "pinch_offs": float(r["n_pinch_offs"]),
+            "t_pinch": pinch.get("t", nan), "separation": pinch.get("separation", nan),
+            "across": pinch.get("across", nan), "angle": pinch.get("angle", nan),
+            "last_frame_outcome": float(last["code"]), "end_separation": last["separation"],
+            "end_across": last["across"], "receding": float(last["receding"]), "n_fragments": float(r["n_fragments"])}
 
 
 # -- Ashgriz & Poo (1990) boundaries ------------------------------------------------------------------------
