@@ -23,6 +23,15 @@ and their sum is checked against the code's dU/dt_i (``sumchk``: relative differ
 step taken, ``tau_u`` = u_i/|du_i/dt| of that particle and ``tau_min`` the smallest u/|du/dt| over all
 cooling particles; ``du_step`` the change of u_i over the step against ``du_pred`` = dt du_i/dt at its
 start (an overshoot shows as du_step far beyond u_i, or du_step and du_pred of different size).
+
+``--drop`` leaves the scenario's particles as they are (no velocities, no centres: e.g. the drop that forms
+from a lattice, docs/reproduction.md "Without the artificial stress"), and ``--from-time T`` first runs the
+scenario to T without the diagnostic (T on the scenario's output times, where its steps land anyway, keeps
+the step sequence of a run that writes frames):
+
+    python benchmarks/collision_tneg.py scenarios/drop_formation_uncorrected.yaml --drop --from-time 50 \
+        --set 'kernel={name: lucy, h: 3.0}' --set terms.1.smoothing_length=6.0 \
+        --set 'integrator.dt={cfl: 0.1, force: 0.1}' --set output.every=1.0 --steps 600 --every 20 --table t.tsv
 """
 from __future__ import annotations
 
@@ -36,13 +45,15 @@ from sphframe.simulation import SimulationError
 
 ap = argparse.ArgumentParser()
 ap.add_argument("scenario")
-ap.add_argument("--U", type=float, required=True, help="relative velocity (half per drop, along x)")
+ap.add_argument("--U", type=float, default=0.0, help="relative velocity (half per drop, along x); not with --drop")
 ap.add_argument("--x", type=float, default=0.0, help="impact parameter b/D")
 ap.add_argument("--D", type=float, default=14.13)
 ap.add_argument("--steps", type=int, default=400)
 ap.add_argument("--every", type=int, default=1, help="print every this many steps (and always the last ones)")
 ap.add_argument("--set", action="append", default=[])
 ap.add_argument("--table", default=None, help="write every step's row to this TSV file")
+ap.add_argument("--drop", action="store_true", help="no collision set-up: the scenario's particles as they are")
+ap.add_argument("--from-time", type=float, default=None, help="run to this time first, without the diagnostic")
 a = ap.parse_args()
 
 b = a.x * a.D
@@ -51,6 +62,8 @@ ov = [f"particles.0.initial_condition.velocity=[{a.U / 2},0.0]",
       f"particles.1.initial_condition.velocity=[{-a.U / 2},0.0]",
       f"particles.0.initial_condition.center=[{-dist / 2},{b / 2}]",
       f"particles.1.initial_condition.center=[{dist / 2},{-b / 2}]", *a.set]
+if a.drop:
+    ov = list(a.set)
 sim = sphframe.load(a.scenario, ov)
 f = sim.fields
 kern = sim.kernel
@@ -139,6 +152,9 @@ header = ("step", "t", "dt", "i", "T_i", "u_i", "du_dt", "p_own", "p_nbr", "visc
           "a_drhoH", "sumchk", "tau_u", "tau_min", "du_step", "du_pred", "Tmin_all")
 print(" ".join(f"{hh:>9s}" for hh in header))
 sim.initialise() if sim.step == 0 and sim.stats.evaluations == 0 else None
+if a.from_time is not None:
+    sim.run(end_time=a.from_time)
+    print(f"ran to t = {sim.time:g} (step {sim.step}) without the diagnostic; T_min = {float(f['T'].min()):.4g}", flush=True)
 prev = None
 status = "ok"
 for n in range(a.steps):
@@ -181,7 +197,7 @@ for n in range(a.steps):
            u[i] / abs(dudt_i) if dudt_i else math.inf, tau_min, du_step, dt * dudt_i, float(snap2["T"].min()))
     rows.append(row)
     if n % a.every == 0 or status != "ok" or snap2["T"].min() < 0.02:
-        print(" ".join(f"{val:9d}" if isinstance(val, (int, np.integer)) else f"{val:9.3g}" for val in row))
+        print(" ".join(f"{val:9d}" if isinstance(val, (int, np.integer)) else f"{val:9.3g}" for val in row), flush=True)
     if status != "ok":
         print(status)
         break

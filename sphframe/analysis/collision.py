@@ -439,7 +439,8 @@ def study_points(study, D, sigma, rho):
 
 def plot_outcome_map(points, path, marks=(), title=None, panel_titles=None):
     """Outcome of each case on the (x, We) plane with the Ashgriz & Poo (1990) boundaries (PNG).
-    ``points``: ``(We, x, code, label)`` or ``(We, x, code, label, panel)``; one map per distinct ``panel``
+    ``points``: ``(We, x, code, label)``, ``(We, x, code, label, panel)`` or ``(..., panel, from_trajectory)``
+    (False: drawn hollow, a class read from the last frame only); one map per distinct ``panel``
     (in the order of first appearance), titled by ``panel_titles[panel]`` (default the panel string);
     ``marks``: ``(We, x, text)`` drawn as stars (e.g. the seed's case) on the first map."""
     import matplotlib
@@ -448,7 +449,8 @@ def plot_outcome_map(points, path, marks=(), title=None, panel_titles=None):
     import matplotlib.pyplot as plt
 
     style = {0: ("o", "C2", "coalescence"), 1: ("s", "C0", "reflexive separation"), 2: ("^", "C3", "stretching separation"),
-             3: ("D", "C4", "lateral separation (across the impact axis)")}
+             3: ("D", "C4", "lateral separation (across the impact axis)"), 4: ("v", "C1", "no merge"),
+             5: ("P", "0.6", "undetermined (not settled)")}
     panels = []
     for p in points:
         key = p[4] if len(p) > 4 else ""
@@ -474,6 +476,12 @@ def plot_outcome_map(points, path, marks=(), title=None, panel_titles=None):
                 seen.add("failed")
                 continue
             mk, col, lab = style[int(code)]
+            if len(p) > 5 and not p[5]:  # a one-frame class, not classified from the trajectory
+                ax.plot(x, We, mk, color=col, ms=9, mec=col, mfc="none", mew=1.5)
+                if "hollow" not in seen:
+                    ax.plot([], [], "o", color="0.3", mfc="none", ms=9, label="hollow: last frame only (not rerun)")
+                    seen.add("hollow")
+                continue
             ax.plot(x, We, mk, color=col, ms=9, mec="k", label=None if lab in seen else lab)
             seen.add(lab)
         if k == 0:
