@@ -12,7 +12,8 @@ chunks of 5 time units (the scenario's output times, where the run's steps land 
 is the study's own up to its end time), with a :class:`sphframe.analysis.collision.CollisionTracker`
 sampling the bodies every 0.5.  A cell stops as soon as its outcome has settled
 (:func:`~sphframe.analysis.collision.classify_history`: the last provisional outcome held for
-``--settle``), or at ``--t-max`` (then it is ``undetermined``).  Each finished cell is appended to the
+``--settle``), or at ``--t-max`` (then it is ``undetermined``).  ``--set KEY=VALUE`` adds overrides to
+every cell (e.g. another drop file, or ``terms.2.pressure_work=symmetric``).  Each finished cell is appended to the
 JSON file ``--out`` at once (the cell's set-up, the outcome, the events, the per-sample body counts and
 the study's end time ``10/U + 60`` with the last-frame class of the sample nearest to it, as the former
 map read it); cells already in the file are skipped, so the script can be restarted.
@@ -42,6 +43,7 @@ ap.add_argument("--settle", type=float, default=60.0)
 ap.add_argument("--t-max", type=float, default=150.0)
 ap.add_argument("--every", type=float, default=0.5)
 ap.add_argument("--chunk", type=float, default=5.0)
+ap.add_argument("--set", action="append", default=[], help="KEY=VALUE: a further override of every cell")
 a = ap.parse_args()
 
 done = json.load(open(a.out)) if os.path.exists(a.out) else []
@@ -64,7 +66,7 @@ for spec in a.cell:
     ov = [f"particles.0.initial_condition.velocity=[{half},0.0]", f"particles.1.initial_condition.velocity=[{-half},0.0]",
           f"particles.0.initial_condition.center=[{-dist / 2:.4f},{b / 2:.4f}]",
           f"particles.1.initial_condition.center=[{dist / 2:.4f},{-b / 2:.4f}]",
-          f"terms.2.shear_viscosity={eta}"]
+          f"terms.2.shear_viscosity={eta}", *a.set]
     study_end = round(10.0 / U + 60.0, 1)
     sim = sphframe.load(a.scenario, ov)
     tr = CollisionTracker(sim, every=a.every)
