@@ -23,6 +23,8 @@ and their sum is checked against the code's dU/dt_i (``sumchk``: relative differ
 step taken, ``tau_u`` = u_i/|du_i/dt| of that particle and ``tau_min`` the smallest u/|du/dt| over all
 cooling particles; ``du_step`` the change of u_i over the step against ``du_pred`` = dt du_i/dt at its
 start (an overshoot shows as du_step far beyond u_i, or du_step and du_pred of different size).
+``r_i`` is that particle's distance from the centre of mass of all particles, ``rho_i`` and ``p_i`` its
+density and pressure, ``p_nbr_mean`` the mean pressure of its neighbours (within the kernel's support).
 
 ``--drop`` leaves the scenario's particles as they are (no velocities, no centres: e.g. the drop that forms
 from a lattice, docs/reproduction.md "Without the artificial stress"), and ``--from-time T`` first runs the
@@ -149,7 +151,7 @@ def rates_fresh():
 
 rows = []
 header = ("step", "t", "dt", "i", "T_i", "u_i", "du_dt", "p_own", "p_nbr", "visc", "cond", "astress", "coh",
-          "a_drhoH", "sumchk", "tau_u", "tau_min", "du_step", "du_pred", "Tmin_all")
+          "a_drhoH", "sumchk", "tau_u", "tau_min", "du_step", "du_pred", "Tmin_all", "r_i", "rho_i", "p_i", "p_nbr_mean")
 print(" ".join(f"{hh:>9s}" for hh in header))
 sim.initialise() if sim.step == 0 and sim.stats.evaluations == 0 else None
 if a.from_time is not None:
@@ -166,6 +168,10 @@ for n in range(a.steps):
     # d(rho_H)/dt for every particle (for du/dt = dU/dt + a d rho_H/dt)
     i = int(np.argmin(snap["T"]))
     parts = split(i)
+    xc = (m[:, None] * x).sum(0) / m.sum()
+    r_i = float(np.linalg.norm(x[i] - xc))
+    jn = pairs_of(i, x, supp)[0]
+    where = (r_i, float(f["rho"][i]), float(f["p"][i]), float(f["p"][jn].mean()) if len(jn) else float("nan"))
     dudt_i = dUdt[i] + parts["a_drhoH"]
     tot = sum(val for k, val in parts.items() if k not in ("a_drhoH",) and np.isfinite(val))
     sumchk = (tot - dUdt[i]) / max(abs(dUdt[i]), 1e-300)
@@ -194,7 +200,7 @@ for n in range(a.steps):
     du_step = cv * snap2["T"][i] - u_before
     row = (sim.step, sim.time, dt, i, snap["T"][i], u[i], dudt_i, parts["p_own"], parts["p_nbr"], parts["visc"],
            parts["cond"], parts["astress"], parts["coh"], parts["a_drhoH"], sumchk,
-           u[i] / abs(dudt_i) if dudt_i else math.inf, tau_min, du_step, dt * dudt_i, float(snap2["T"].min()))
+           u[i] / abs(dudt_i) if dudt_i else math.inf, tau_min, du_step, dt * dudt_i, float(snap2["T"].min()), *where)
     rows.append(row)
     if n % a.every == 0 or status != "ok" or snap2["T"].min() < 0.02:
         print(" ".join(f"{val:9d}" if isinstance(val, (int, np.integer)) else f"{val:9.3g}" for val in row), flush=True)
