@@ -227,7 +227,8 @@ class CollisionTracker:
     ``progress`` callback of :meth:`Simulation.run`, the observer of the ``collision`` study metric), and
     classifies the trajectory with :func:`classify_history`.  Drop A is the first particle group, B the
     second; ``link`` defaults to 2.5 times the run's particle spacing; ``u_rel`` to the groups'
-    initial-condition velocities (else their centre-of-mass velocities when the tracker is made)."""
+    initial-condition velocities (else their centre-of-mass velocities when the tracker is made).  A run
+    that reorders its storage (``run.reorder: cells``) is read in particle-id order."""
 
     def __init__(self, sim=None, every=0.5, link=None, min_fraction=0.1, u_rel=None, in_a=None):
         self.every, self.min_fraction = float(every), float(min_fraction)
@@ -260,7 +261,13 @@ class CollisionTracker:
         if sim.time < self._next:
             return
         f = sim.fields
-        self.record(sim.time, f["x"][self.sel], f["v"][self.sel], f["m"][self.sel])
+        x, v, m = f["x"], f["v"], f["m"]
+        if getattr(sim, "_ids", None) is not None:  # inside a run with run.reorder: cells, row k holds particle ids[k]
+            ids = sim.particle_ids
+            inv = np.empty_like(ids)
+            inv[ids] = np.arange(len(ids))
+            x, v, m = x[inv], v[inv], m[inv]
+        self.record(sim.time, x[self.sel], v[self.sel], m[self.sel])
 
     def record_now(self, sim) -> None:
         """Record the present state unless it is the last one recorded (e.g. at the end of a run)."""

@@ -193,6 +193,12 @@ def test_small_real_collision_merges_and_the_study_metric_reads_its_trajectory(t
     r = tr.result(settle_time=8.0)
     assert r["events"][0]["kind"] == "merge" and 0.0 < r["t_first_merge"] < 8.0
     assert r["outcome"] == "coalescence" and r["settled"] and r["t_settled"] <= 16.0
+    # with the storage reordered during the run (run.reorder: cells) the tracker still knows whose particle is whose
+    sim2 = build_from_file(path, ["run.reorder=cells", "run.end_time=1.5"])
+    tr2 = CollisionTracker(sim2, every=0.5)
+    sim2.run(progress=tr2)
+    assert sim2.stats.steps > 3 and len(tr2.frames) >= 3
+    assert all(sorted(b["n_a"] for b in fr) == [0, 64] for fr in tr2.frames)
     out = run_case({"data": resolve(path), "source": str(path), "overrides": ov, "metric": "collision"})
     assert out["error"] == ""
     assert out["outcome"] == OUTCOMES["undetermined"] and out["provisional"] == OUTCOMES["coalescence"]
