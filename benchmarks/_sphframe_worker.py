@@ -99,7 +99,7 @@ def main(argv=None):
         for k, lp in enumerate(sim.loops):
             if not lp.is_pair:
                 continue
-            start, idx = sim.neighbours(lp.cutoff)
+            start, idx = sim.neighbours(lp.cutoff, sim.half_list(lp))  # a symmetric loop reads the half list
             args = [f[name] for name in lp.field_names]
             ts, cs = [], []
             for _ in range(a.loop_repeats):

@@ -6,6 +6,7 @@ allocated (:attr:`Simulation.allocated_fields`).
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -15,7 +16,8 @@ import numpy as np
 from numba import njit, prange
 
 from .compile.flags import JIT, PARALLEL
-from .compile.runtime import symmetric_enabled as _symmetric_enabled
+from .compile import runtime as _runtime
+from .compile.runtime import available_threads, symmetric_enabled as _symmetric_enabled
 from .errors import SimulationError
 from .interrupt import check as _interrupt_check
 from .neighbours.cell_list import INDEX_DTYPE, build_neighbour_list
@@ -655,34 +657,51 @@ class Simulation:
     _E0 = None
 
     def initialise(self) -> None:
-        self.evaluate()
-        self._init_speed_limit()
-        self.integrator.start(self)
+        """The first evaluation, the guard's references and the integrator's start, on the run's thread
+        count (:meth:`threads`, as in :meth:`run`): so that a first evaluation outside the time loop (a
+        restart, ``validate --compile``, an MPI run's full set, the API) calls the loop variant the run
+        calls and does not compile another one."""
+        with self._on_threads():
+            self.evaluate()
+            self._init_speed_limit()
+            self.integrator.start(self)
 
     #: below this many particles a run uses one thread unless run.threads says otherwise: the
     #: start-up of a parallel region costs more than it saves on small scenes
     SERIAL_BELOW = 4000
 
     def threads(self) -> int:
-        import numba
-
+        """The run's thread count: ``run.threads``, else 1 below :attr:`SERIAL_BELOW` particles and all of
+        numba's threads above; at most :func:`available_threads` (the pool numba can use)."""
+        most = available_threads()
         t = self.scenario.run.threads
         if t is None:
-            t = 1 if self.n < self.SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS
-        return max(1, min(int(t), numba.config.NUMBA_NUM_THREADS))
+            t = 1 if self.n < self.SERIAL_BELOW else most
+        return max(1, min(int(t), most))
+
+    @contextlib.contextmanager
+    def _on_threads(self):
+        """numba on :meth:`threads` threads within the block (the previous count restored after), and the
+        count pinned for the loops' choice of variant (:func:`sphframe.compile.runtime.pinned`)."""
+        import numba
+
+        t = self.threads()
+        previous = numba.get_num_threads()
+        numba.set_num_threads(t)
+        try:
+            with _runtime.pinned(t):
+                yield
+        finally:
+            numba.set_num_threads(previous)
 
     def run(self, end_time=None, max_steps=None, writer=None, progress=None) -> RunStats:
         """Advance to ``end_time`` (or ``max_steps`` more steps), writing frames to ``writer``."""
-        import numba
-
-        previous = numba.get_num_threads()
-        numba.set_num_threads(self.threads())
-        try:
-            return self._run(end_time, max_steps, writer, progress)
-        finally:
-            self._restore_order()  # a reordered storage is never seen outside the time loop
-            self._order_backup = None
-            numba.set_num_threads(previous)
+        with self._on_threads():
+            try:
+                return self._run(end_time, max_steps, writer, progress)
+            finally:
+                self._restore_order()  # a reordered storage is never seen outside the time loop
+                self._order_backup = None
 
     def _run(self, end_time, max_steps, writer, progress) -> RunStats:
         """The time loop of :meth:`run`: steps, the finiteness guard, the frames, and the output of a failed run."""

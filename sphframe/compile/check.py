@@ -84,12 +84,16 @@ def check_parts(sim, source: str | None = None) -> None:
 
 
 def _variant(sim, module, name: str) -> str:
-    """The compiled variant of loop ``name`` the run will call: ``name_sym`` (each pair once) where the
-    loop has one and the run uses one thread (:func:`sphframe.compile.runtime.symmetric_enabled`), else
-    ``name`` (the gather form); only that one is compiled at build time."""
+    """The compiled variant of loop ``name`` the run will call, where the loop has symmetric variants
+    (each pair once; :func:`sphframe.compile.runtime.symmetric_enabled`): ``name_sym`` on one thread,
+    ``name_symp`` (coloured blocks) on several; else ``name`` (the gather form); only that one is
+    compiled at build time."""
     threads = sim.threads() if callable(getattr(sim, "threads", None)) else numba.get_num_threads()
-    if runtime.SYMMETRIC and threads == 1 and hasattr(module, f"_{name}_sym"):
-        return name + "_sym"
+    if runtime.SYMMETRIC and hasattr(module, f"_{name}_sym"):
+        if threads == 1:
+            return name + "_sym"
+        if runtime.SYMMETRIC_THREADS:
+            return name + "_symp"
     return name
 
 
@@ -170,7 +174,7 @@ def compile_loops(sim, source: str | None = None) -> None:
         rep.loops(sim, n_pending, len(jobs))
     t0 = time.perf_counter()
     for lp, module, fn, jit, name in jobs:
-        args = getattr(module, fn.__name__ + "_args")(*_loop_args(sim, lp))
+        args = getattr(module, name + "_args", getattr(module, fn.__name__ + "_args"))(*_loop_args(sim, lp))
         sig = tuple(numba.typeof(a) for a in args)
         try:
             jit.compile(sig)

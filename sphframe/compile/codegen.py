@@ -23,13 +23,18 @@ Inside a pair loop, for each particle i (parallel over i, gather form: no write 
    once; every pair part whose support contains ``r`` is called;
 3. the ``post`` parts and the per-particle operations scheduled after this loop run.
 
-A loop whose pair parts all provide ``Compiled.pair_symmetric`` also gets a serial **symmetric**
-variant ``_loop_k_sym`` (:func:`_symmetric_loop_lines`): every pair i < j once, on the half
-neighbour list, its contributions added to both particles (the distance, ``W`` and ``W'/r`` and the
-shared factors computed once per pair).  The entry point ``loop_k`` runs it on one thread
-(:func:`sphframe.compile.runtime.symmetric_enabled`) and the gather form otherwise; the results are
-bit-identical.  A loop with any part lacking ``pair_symmetric`` (a third-party term) has the gather
-form only.
+A loop whose pair parts all provide ``Compiled.pair_symmetric`` also gets two **symmetric**
+variants (:func:`_symmetric_loop_lines`): every pair i < j once, on the half neighbour list, its
+contributions added to both particles (the distance, ``W`` and ``W'/r`` and the shared factors
+computed once per pair).  The entry point ``loop_k`` runs the serial ``_loop_k_sym`` on one thread
+(bit-identical to the gather form) and the threaded ``_loop_k_symp`` on several: the rows cut into
+blocks coloured so that the blocks of one colour write disjoint particles
+(:mod:`sphframe.compile.colouring`), colour after colour, each colour's blocks in a ``prange``; it
+agrees with the serial form to round-off (another order of the same terms) and is race-free
+(:func:`sphframe.compile.runtime.symmetric_enabled`, ``SPHFRAME_SYMMETRIC=0`` /
+``SPHFRAME_SYMMETRIC_THREADS=0`` switch them off).  The gather form and the symmetric ones share the
+statements of a neighbour (:func:`_neighbour_lines`).  A loop with any part lacking
+``pair_symmetric`` (a third-party term) has the gather form only.
 """
 from __future__ import annotations
 
@@ -50,6 +55,7 @@ import warnings
 import numba
 
 from .. import __version__
+from . import colouring as _colouring  # noqa: F401  (its source is in every fingerprint)
 from . import runtime as _runtime  # noqa: F401  (its source is in every fingerprint)
 from .flags import CacheWarning, cache_dir
 
@@ -138,13 +144,17 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
         call = functools.partial(_call, alias, ops, meta)
         call_sym = None
         if symmetric_plan(plan):
-            call_sym = functools.partial(_call, alias, ops, parts_meta.setdefault(name + "_sym", []))
+            call_sym = tuple(functools.partial(_call, alias, ops, parts_meta.setdefault(name + v, []))
+                             for v in ("_sym", "_symp", "_symb"))
         loop_lines, entry = _loop_lines(plan, dim, periodic, kernel_cls, field_order, ops, call, kf, kdf, call_sym)
         entry_points.append(entry)
         lines += loop_lines
     lines.append(f"PARTS = {parts_meta!r}")
-    src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=[
-        "from sphframe.compile.runtime import readonly as _ro, symmetric_enabled as _sym_on"])
+    extra = ["from sphframe.compile.runtime import readonly as _ro, symmetric_enabled as _sym_on"]
+    if any(symmetric_plan(plan) for plan in plans):
+        extra += ["from sphframe.compile.runtime import serial as _serial, buffers as _buffers, chunks as _chunks",
+                  "from sphframe.compile.colouring import colour_blocks as _colour, empty_schedule as _sched0"]
+    src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=extra)
     modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
     return src, fingerprint(src, modules), entry_points
 
@@ -173,15 +183,17 @@ def _loop_fields(plan: LoopPlan, field_order: list[str], ops: dict):
     return fields_used, w_fields, r_fields
 
 
-def _call(alias, ops: dict, meta: list, item, part, extra="", dx=None) -> list[str]:
-    """The comment and the call of one part of a plan item; records it in ``meta`` (``PARTS``)."""
+def _call(alias, ops: dict, meta: list, item, part, extra="", dx=None, written="F_") -> list[str]:
+    """The comment and the call of one part of a plan item; records it in ``meta`` (``PARTS``).
+    ``written``: the prefix of the names of the arrays it writes in the call."""
     tag, comp, arrays = item[0], item[1], item[2]
     func = getattr(comp, part)
     fn = alias(func, f"{tag}_{part}")
     op = ops.get(tag)
     writes = set(op.writes) if op is not None else set(arrays)
     names = [f"F_{f}" if f in writes else f"R_{f}" for f in arrays]
-    args = [p for p in (extra, ", ".join(names), f"C_{tag}") if p]
+    args = [p for p in (extra, ", ".join(written + n[2:] if n.startswith("F_") else n for n in names), f"C_{tag}")
+            if p]
     mod, qual = _ref(func)
     who = label(op) if op is not None else f"operation {tag}"
     meta.append({"tag": tag, "part": part, "function": f"{mod}:{qual}", "label": who, "dx": dx,
@@ -237,14 +249,28 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     lines += ["        " + s for s in body]
     lines += ["", ""]
     if call_sym is not None:
-        lines += _symmetric_loop_lines(plan, dim, periodic, kernel_cls, call_sym, kf, kdf, name, inner, pre)
-    # the entry point: read-only views of the fields this loop only reads, then the compiled loop
+        for call_v, parallel in zip(call_sym[:2], (False, True)):
+            lines += _symmetric_loop_lines(plan, dim, periodic, kernel_cls, call_v, kf, kdf, name, inner, pre,
+                                           parallel)
+        lines += _buffered_loop_lines(plan, dim, periodic, kernel_cls, call_sym[2], kf, kdf, name, inner, pre, ops)
+    lines += _entry_lines(name, outer, w_fields, r_fields, consts, call_sym is not None)
+    return lines, (name, fields_used, optags, list(plan.hs))
+
+
+def _entry_lines(name, outer, w_fields, r_fields, consts, symmetric: bool) -> list[str]:
+    """The entry point ``loop_k`` (read-only views of the fields the loop only reads, then the compiled
+    variant) and ``loop_k_args`` (its arguments); for a loop with symmetric variants also
+    ``loop_k_symp_args`` (those of the coloured variant, with a stand-in schedule: for compiling it)."""
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
-    lines.append(f"def {name}({', '.join(outer)}):")
-    if call_sym is not None:  # one thread: each pair once (symmetric); threads: the race-free gather form
+    lines = [f"def {name}({', '.join(outer)}):"]
+    if symmetric:  # each pair once: serial on one thread, coloured blocks on several (race-free)
         lines.append("    if _sym_on():")
-        lines.append(f"        return _{name}_sym({', '.join(call_args)})")
+        lines.append("        if _serial():")
+        lines.append(f"            return _{name}_sym({', '.join(call_args)})")
+        lines.append("        if _buffers():")
+        lines.append(f"            return _{name}_symb({', '.join(call_args)}, _chunks(nbr_start))")
+        lines.append(f"        return _{name}_symp({', '.join(call_args)}, *_colour(nbr_start, nbr_idx))")
     lines.append(f"    return _{name}({', '.join(call_args)})")
     lines.append("")
     lines.append("")
@@ -252,7 +278,12 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
     lines.append(f"    return ({', '.join(call_args)},)")
     lines.append("")
     lines.append("")
-    return lines, (name, fields_used, optags, list(plan.hs))
+    if symmetric:
+        lines.append(f"def {name}_symp_args({', '.join(outer)}):")
+        lines.append(f"    return ({', '.join(call_args)}, *_sched0())")
+        lines.append("")
+        lines.append("")
+    return lines
 
 
 def _zero_rates_body(plan: LoopPlan, dim: int) -> list[str]:
@@ -280,26 +311,7 @@ def _pair_body(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, kdf) -> list
     if dx_array:
         body.append(f"dx = np.empty({dim})")
     body.append("for kk in range(nbr_start[i], nbr_start[i + 1]):")
-    inner_b = ["j = nbr_idx[kk]"]
-    for d in range(dim):
-        inner_b.append(f"e{d} = x[i, {d}] - x[j, {d}]")
-        if periodic[d]:
-            inner_b.append(f"e{d} -= L{d} * np.rint(e{d} * IL{d})")
-        if dx_array:
-            inner_b.append(f"dx[{d}] = e{d}")
-    inner_b.append("dxt = (" + ", ".join(f"e{d}" for d in range(dim)) + ",)")
-    inner_b.append("r = np.sqrt(" + " + ".join(f"e{d} * e{d}" for d in range(dim)) + ")")
-    for k in plan.hs:
-        inner_b.append(f"q{k} = r * K{k}[0]")
-        inner_b.append(f"if q{k} < {float(kernel_cls.q_max)!r}:")
-        inner_b.append(f"    w{k} = K{k}[1] * {kf}(q{k})")
-        inner_b.append(f"    dwr{k} = K{k}[2] * {kdf}(q{k}) / r if r > 0.0 else 0.0")
-        for item in plan.pair_ops:
-            if item[3] == k:
-                tup = getattr(item[1], "dx_tuple", False)
-                dxn = "dxt" if tup else "dx"
-                inner_b += ["    " + s for s in call(item, "pair", f"i, j, {dxn}, r, w{k}, dwr{k}",
-                                                     dx="tuple" if tup else "array")]
+    inner_b = _neighbour_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, False, dx_array)
     body += ["    " + s for s in inner_b]
     for item in plan.pair_ops:
         if item[1].post is not None:
@@ -307,44 +319,23 @@ def _pair_body(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, kdf) -> list
     return body
 
 
-def _symmetric_loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, kdf, name, inner, pre) -> list[str]:
-    """The serial symmetric variant ``_loop_k_sym`` of a loop whose pair parts all have
-    ``pair_symmetric``: three passes over the particles,
+def _neighbour_lines(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, kdf, symmetric: bool,
+                     dx_array: bool = False) -> list[str]:
+    """The statements for one neighbour ``j = nbr_idx[kk]`` of ``i``, shared by the gather and the
+    symmetric loops: ``dx = x_i - x_j`` (minimum image on periodic axes), ``r``, and per smoothing
+    length ``W`` and ``W'/r`` and the calls of the pair parts whose support contains ``r``.
 
-    1. the rates zeroed and the ``init`` parts, for every particle;
-    2. every unordered pair once: for each i, the neighbours j > i of its (full, symmetric) list;
-       ``dx``, ``r``, ``W`` and ``W'/r`` are computed once per pair and each part adds the pair's
-       contribution to i and to j;
-    3. the ``post`` parts and the particle operations scheduled after the loop, for every particle.
-
-    It writes entry j, so it is serial (``_JIT``, no ``prange``); the entry point uses it only on one
-    thread.  Each pair's contributions are bit for bit those of the gather form (the parts write each
-    side's expression as the gather form computes it; negations are exact), and every particle's sum
-    takes them in the gather form's order, ascending j: the j < i are added as the outer loop reaches
-    them, then the j > i of i's row (rows are sorted).  So the two forms give **bit-identical**
-    results (tests/unit/test_symmetric_pairs.py).  The loop skips ``j <= i``, so it is also correct
-    (to round-off) with a full list; the run passes the half list.  On MPI ranks a ghost receives
-    contributions too; like a ghost's own gather-form sum they are incomplete and overwritten by the
-    next halo exchange; an owned particle's sum has the serial terms in the serial order."""
-    lines = ["@numba.njit(**_JIT)", f"def _{name}_sym({', '.join(inner)}):"]
-    lines += pre
-    lines.append("    n = x.shape[0]")
-    first = _zero_rates_body(plan, dim)
-    for item in plan.pair_ops:
-        if item[1].init is not None:
-            first += call(item, "init", "i")
-    if first:
-        lines.append("    for i in range(n):")
-        lines += ["        " + s for s in first]
-    lines.append("    for i in range(n):")
+    Gather form (``symmetric`` false): ``x_i`` read as ``x[i, d]``, ``dx`` also written into the array
+    ``dx`` where some part takes an array (``dx_array``), the ``pair`` parts called.  Symmetric form:
+    ``j`` converted to ``int64``, ``x_i`` from the ``xi{d}`` the row loop loaded, ``dx`` a tuple, the
+    ``pair_symmetric`` parts called."""
+    b = ["j = np.int64(nbr_idx[kk])" if symmetric else "j = nbr_idx[kk]"]
     for d in range(dim):
-        lines.append(f"        xi{d} = x[i, {d}]")
-    lines.append("        for kk in range(nbr_start[i], nbr_start[i + 1]):")
-    b = ["j = np.int64(nbr_idx[kk])", "if j <= i:", "    continue"]
-    for d in range(dim):
-        b.append(f"e{d} = xi{d} - x[j, {d}]")
+        b.append(f"e{d} = xi{d} - x[j, {d}]" if symmetric else f"e{d} = x[i, {d}] - x[j, {d}]")
         if periodic[d]:
             b.append(f"e{d} -= L{d} * np.rint(e{d} * IL{d})")
+        if dx_array and not symmetric:
+            b.append(f"dx[{d}] = e{d}")
     b.append("dxt = (" + ", ".join(f"e{d}" for d in range(dim)) + ",)")
     b.append("r = np.sqrt(" + " + ".join(f"e{d} * e{d}" for d in range(dim)) + ")")
     for k in plan.hs:
@@ -354,16 +345,126 @@ def _symmetric_loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, k
         b.append(f"    dwr{k} = K{k}[2] * {kdf}(q{k}) / r if r > 0.0 else 0.0")
         for item in plan.pair_ops:
             if item[3] == k:
-                b += ["    " + s for s in call(item, "pair_symmetric", f"i, j, dxt, r, w{k}, dwr{k}", dx="tuple")]
-    lines += ["            " + s for s in b]
+                tup = symmetric or getattr(item[1], "dx_tuple", False)
+                part = "pair_symmetric" if symmetric else "pair"
+                b += ["    " + s for s in call(item, part, f"i, j, {'dxt' if tup else 'dx'}, r, w{k}, dwr{k}",
+                                             dx="tuple" if tup else "array")]
+    return b
+
+
+def _symmetric_loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, kdf, name, inner, pre,
+                          parallel: bool = False) -> list[str]:
+    """A symmetric variant of a loop whose pair parts all have ``pair_symmetric``: three passes over
+    the particles,
+
+    1. the rates zeroed and the ``init`` parts, for every particle;
+    2. every unordered pair once: for each i, the neighbours j > i of its row of the **half** list
+       (``build_neighbour_list(half=True)``, MPI: ``owned_half_list``; only j > i, so the loop does not
+       test it); ``dx``, ``r``, ``W`` and ``W'/r`` are computed once per pair and each part adds the
+       pair's contribution to i and to j;
+    3. the ``post`` parts and the particle operations scheduled after the loop, for every particle.
+
+    ``parallel`` false: the serial ``_loop_k_sym`` (``_JIT``), which the entry point runs on one thread.
+    Each pair's contributions are bit for bit those of the gather form (the parts write each side's
+    expression as the gather form computes it; negations are exact), and every particle's sum takes
+    them in the gather form's order, ascending j: the j < i are added as the outer loop reaches them,
+    then the j > i of i's row (rows are sorted).  So the serial form is **bit-identical** to the gather
+    form (tests/unit/test_symmetric_pairs.py).
+
+    ``parallel`` true: ``_loop_k_symp`` (``_PARALLEL``), for several threads: passes 1 and 3 in a
+    ``prange`` over the particles (they write entry i only); pass 2 over the coloured blocks of rows of
+    :func:`sphframe.compile.colouring.colour_blocks` (arguments ``blocks, order, colours``): colour after
+    colour, the blocks of one colour in a ``prange``, which write disjoint sets of particles, so no two
+    threads write one particle.  Its sums take the same terms in another order than the serial form
+    (where a block's predecessor runs after it), so it agrees with it to round-off, and gives the same
+    bits on any number of threads (the schedule depends on the list only).
+
+    On MPI ranks a ghost receives contributions too; like a ghost's own gather-form sum they are
+    incomplete and overwritten by the next halo exchange; an owned particle's sum has the serial terms
+    (in the serial order, for the serial variant)."""
+    suffix, flags = ("_symp", "_PARALLEL") if parallel else ("_sym", "_JIT")
+    args = inner + (["blocks", "order", "colours"] if parallel else [])
+    lines = [f"@numba.njit(**{flags})", f"def _{name}{suffix}({', '.join(args)}):"]
+    lines += pre
+    lines.append("    n = x.shape[0]")
+    first = _zero_rates_body(plan, dim)
+    for item in plan.pair_ops:
+        if item[1].init is not None:
+            first += call(item, "init", "i")
+    last = []
+    for item in plan.pair_ops:
+        if item[1].post is not None:
+            last += call(item, "post", "i")
+    last += _particle_body(plan, call)
+    each = ["    for ii in numba.prange(n):", "        i = np.int64(ii)"] if parallel else ["    for i in range(n):"]
+    if first:
+        lines += each + ["        " + s for s in first]
+    rows = []
+    for d in range(dim):
+        rows.append(f"xi{d} = x[i, {d}]")
+    rows.append("for kk in range(nbr_start[i], nbr_start[i + 1]):")
+    rows += ["    " + s for s in _neighbour_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, True)]
+    if parallel:
+        lines += ["    for c in range(colours.shape[0] - 1):",
+                  "        for qq in numba.prange(colours[c], colours[c + 1]):",
+                  "            bk = order[qq]",
+                  "            for i in range(blocks[bk], blocks[bk + 1]):"]
+        lines += ["                " + s for s in rows]
+    else:
+        lines.append("    for i in range(n):")
+        lines += ["        " + s for s in rows]
+    if last:
+        lines += each + ["        " + s for s in last]
+    lines += ["", ""]
+    return lines
+
+
+def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, inner, pre, ops) -> list[str]:
+    """EXPERIMENT: ``_loop_k_symb``, the symmetric loop on threads with per-thread accumulation buffers:
+    chunk 0 of the rows adds into the fields, chunk t > 0 into a zeroed copy ``B_f[t - 1]`` of every
+    field the pair parts write; the copies are added to the fields before the post parts."""
+    wp = []
+    for item in plan.pair_ops:
+        op = ops.get(item[0])
+        writes = set(op.writes) if op is not None else set(item[2])
+        for f in item[2]:
+            if f in writes and f not in wp:
+                wp.append(f)
+    lines = ["@numba.njit(**_PARALLEL)", f"def _{name}_symb({', '.join(inner + ['chunks'])}):"]
+    lines += pre
+    lines.append("    n = x.shape[0]")
+    lines.append("    nt = chunks.shape[0] - 1")
+    for f in wp:
+        lines.append(f"    B_{f} = np.zeros((max(nt - 1, 1),) + F_{f}.shape)")
+    first = _zero_rates_body(plan, dim)
+    for item in plan.pair_ops:
+        if item[1].init is not None:
+            first += call(item, "init", "i")
+    each = ["    for ii in numba.prange(n):", "        i = np.int64(ii)"]
+    if first:
+        lines += each + ["        " + s for s in first]
+    lines.append("    for t in numba.prange(nt):")
+    for f in wp:
+        lines.append(f"        G_{f} = F_{f} if t == 0 else B_{f}[t - 1]")
+    lines.append("        for i in range(chunks[t], chunks[t + 1]):")
+    for d in range(dim):
+        lines.append(f"            xi{d} = x[i, {d}]")
+    lines.append("            for kk in range(nbr_start[i], nbr_start[i + 1]):")
+    gcall = functools.partial(call, written="G_")
+    lines += ["                " + s for s in _neighbour_lines(plan, dim, periodic, kernel_cls, gcall, kf, kdf, True)]
+    for f in wp:
+        lines.append(f"    V_{f} = F_{f}.reshape(F_{f}.size)")
+        lines.append(f"    W_{f} = B_{f}.reshape(B_{f}.shape[0], F_{f}.size)")
+        lines.append(f"    for ee in numba.prange(V_{f}.shape[0]):")
+        lines.append("        for t in range(nt - 1):")
+        lines.append(f"            V_{f}[ee] += W_{f}[t, ee]")
     last = []
     for item in plan.pair_ops:
         if item[1].post is not None:
             last += call(item, "post", "i")
     last += _particle_body(plan, call)
     if last:
-        lines.append("    for i in range(n):")
-        lines += ["        " + s for s in last]
+        lines += each + ["        " + s for s in last]
     lines += ["", ""]
     return lines
 
@@ -383,7 +484,7 @@ def _particle_body(plan: LoopPlan, call) -> list[str]:
 
 
 #: modules every generated module depends on (their source is part of its fingerprint)
-_GENERATOR_MODULES = {"sphframe.compile.flags", "sphframe.compile.runtime"}
+_GENERATOR_MODULES = {"sphframe.compile.flags", "sphframe.compile.runtime", "sphframe.compile.colouring"}
 
 
 def module_source(generator: str, imports: dict, body: list[str], extra_imports=()) -> str:

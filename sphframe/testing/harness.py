@@ -8,7 +8,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ..compile import codegen
+from ..compile import codegen, runtime
+from ..compile.colouring import colour_blocks
 from ..components.base import BuildContext
 from ..fields import CORE_FIELDS
 from ..neighbours.cell_list import INDEX_DTYPE, build_neighbour_list
@@ -23,8 +24,9 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True, form=N
     """Run ``op`` once over ``fields`` (modified in place and returned).
 
     ``form``: ``None`` (as a run would: the symmetric variant on one thread where the operation has
-    one), ``"gather"`` or ``"symmetric"`` (that compiled variant; an operation, or a part of a
-    composite one, without ``Compiled.pair_symmetric`` runs its gather form).
+    one), ``"gather"``, ``"symmetric"`` (the serial symmetric variant, on the half list) or
+    ``"threaded"`` (the coloured symmetric variant ``_loop_k_symp``, on the half list); an operation,
+    or a part of a composite one, without ``Compiled.pair_symmetric`` runs its gather form.
 
     ``fields`` must hold ``x`` and every field the operation reads and writes.  Written fields are
     zeroed first if they are rates (as in a real evaluation).  A composite operation (whose
@@ -70,17 +72,13 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True, form=N
         lo, hi = np.zeros(dim), np.ones(dim)
     pm = np.array(context.periodic, dtype=np.bool_)
     box = np.where(pm, hi - lo, 1.0)
+    fn, half = _variant(mod, name, form if comp.pair is not None else "gather")
     if comp.pair is not None:
-        start, idx = build_neighbour_list(x, kernel.q_max * h, lo, hi, pm)
+        start, idx = build_neighbour_list(x, kernel.q_max * h, lo, hi, pm, half=half)
     else:
         start, idx = np.zeros(n + 1, np.int64), np.zeros(0, INDEX_DTYPE)
     consts = tuple(float(v) for v in comp.constants) if comp.constants else (0.0,)
     kargs = [kernel.constants(dim, h)] if comp.pair is not None else []
-    fn = getattr(mod, name)
-    if form is not None and comp.pair is not None:
-        sym = form == "symmetric" and hasattr(mod, f"_{name}_sym")
-        jit = getattr(mod, f"_{name}_sym" if sym else f"_{name}")
-        fn = (lambda *a: jit(*getattr(mod, f"{name}_args")(*a)))
     try:
         fn(x, box, start, idx, *[fields[f] for f in fnames], consts, *kargs)
     except numba.core.errors.TypingError as exc:
@@ -90,6 +88,21 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True, form=N
                              f"(reads {tuple(op.reads)}, writes {tuple(op.writes)}): {str(exc).splitlines()[:6]}"
                              ) from None
     return fields
+
+
+def _variant(mod, name, form):
+    """The function that runs loop ``name`` of ``mod`` in ``form`` (see :func:`evaluate_op`), and whether
+    it reads the half list (j > i): the symmetric variants visit each pair once."""
+    has_sym = hasattr(mod, f"_{name}_sym")
+    if form is None:  # the entry point, as a run calls it
+        return getattr(mod, name), has_sym and runtime.symmetric_enabled()
+    args = getattr(mod, f"{name}_args")
+    if form == "threaded" and has_sym:  # the coloured variant (any thread count), on its schedule
+        jit = getattr(mod, f"_{name}_symp")
+        return (lambda *a: jit(*args(*a), *colour_blocks(a[2], a[3]))), True
+    sym = form in ("symmetric", "threaded") and has_sym
+    jit = getattr(mod, f"_{name}_sym" if sym else f"_{name}")
+    return (lambda *a: jit(*args(*a))), sym
 
 
 def random_fields(op, n, dim, rng, specs=None, box=1.0, positive=("m", "rho", "c", "T", "U")) -> dict:

@@ -5,7 +5,8 @@ Every built-in term that provides ``Compiled.pair_symmetric`` is run on a random
 loop (:func:`sphframe.testing.evaluate_op` with ``form="gather"`` / ``"symmetric"``); the results
 must agree to 1e-12 of each field's largest value: the two forms add the same pair contributions in
 another order.  Also: a loop with one part that has no symmetric form stays in the gather form, and
-the entry point runs the gather form on more than one thread.
+the entry point runs the coloured symmetric form (tests/unit/test_threaded_symmetric.py) on more than
+one thread.
 
 In fact the two forms agree bit for bit (asserted too): each side of a pair gets the expression the
 gather form computes for it (negations are exact in floating point), and the sum of every particle
@@ -148,14 +149,19 @@ def test_a_part_without_symmetric_form_keeps_the_gather_form():
     np.testing.assert_allclose(f["drhodt"], ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
 
 
-def test_symmetric_form_only_on_one_thread(monkeypatch):
-    """The entry point runs the symmetric form on one thread only (it writes entry j: threads would
-    race); SPHFRAME_SYMMETRIC=0 (runtime.SYMMETRIC) turns it off."""
+def test_symmetric_form_serial_on_one_thread_coloured_on_threads(monkeypatch):
+    """The entry point runs the serial symmetric form on one thread and the coloured one on several
+    (runtime.serial); SPHFRAME_SYMMETRIC=0 (runtime.SYMMETRIC) turns both off, and
+    SPHFRAME_SYMMETRIC_THREADS=0 the coloured one (the gather form on threads, on full lists)."""
+    monkeypatch.setattr(runtime, "_pinned", None)
     monkeypatch.setattr(runtime, "_get_num_threads", lambda: 1)
-    assert runtime.symmetric_enabled()
+    assert runtime.symmetric_enabled() and runtime.serial()
     monkeypatch.setattr(runtime, "_get_num_threads", lambda: 2)
+    assert runtime.symmetric_enabled() and not runtime.serial()
+    monkeypatch.setattr(runtime, "SYMMETRIC_THREADS", False)
     assert not runtime.symmetric_enabled()
     monkeypatch.setattr(runtime, "_get_num_threads", lambda: 1)
+    assert runtime.symmetric_enabled()
     monkeypatch.setattr(runtime, "SYMMETRIC", False)
     assert not runtime.symmetric_enabled()
 
@@ -182,20 +188,21 @@ import numpy as np
 from sphframe.scenario.build import build_from_file
 path, sets, steps = sys.argv[1], json.loads(sys.argv[2]), int(sys.argv[3])
 out, used = {}, {}
-for t in (1, 2):
+for t, rep in ((1, 0), (2, 0), (2, 1)):
     sim = build_from_file(path, sets + [f"run.threads={t}"])
     sim.run(max_steps=steps)
-    out[t] = {k: a.copy() for k, a in sim.fields.items() if a.dtype.kind == "f"}
+    out[t, rep] = {k: a.copy() for k, a in sim.fields.items() if a.dtype.kind == "f"}
     mods = [sys.modules[lp.function.__module__] for lp in sim.loops if lp.is_pair]
     names = [lp.function.__name__ for lp in sim.loops if lp.is_pair]
-    used[t] = [(len(getattr(m, "_" + n + "_sym").signatures) > 0, len(getattr(m, "_" + n).signatures) > 0)
+    used[t] = [[len(getattr(m, "_" + n + v).signatures) > 0 for v in ("_sym", "_symp", "")]
                for m, n in zip(mods, names)]
-rel = {}
-for k in out[1]:
-    a, b = out[1][k], out[2][k]
+rel, same = {}, {}
+for k in out[1, 0]:
+    a, b = out[1, 0][k], out[2, 0][k]
     scale = float(np.max(np.abs(a))) or 1.0
     rel[k] = float(np.max(np.abs(a - b))) / scale
-print(json.dumps({"rel": rel, "used": used}))
+    same[k] = bool(np.array_equal(b, out[2, 1][k]))
+print(json.dumps({"rel": rel, "used": used, "same": same}))
 """
 
 
@@ -213,19 +220,22 @@ def _two_threads(path, sets, steps):
 
 
 def _check_threads(res, tol):
-    # one thread: the symmetric variants ran; two threads: the gather forms (race-free) ran
-    assert all(sym for sym, _ in res["used"]["1"]), res["used"]
-    assert all(gather for _, gather in res["used"]["2"]), res["used"]
+    # one thread: the serial symmetric variants ran; two threads: the coloured ones, and never the
+    # gather form (whose full lists the run did not build)
+    assert all(sym for sym, _, _ in res["used"]["1"]), res["used"]
+    assert all(symp and not gather for _, symp, gather in res["used"]["2"]), res["used"]
     bad = {k: v for k, v in res["rel"].items() if not v <= tol}
     assert not bad, bad
-    # in fact bit for bit: each particle's sum takes its neighbours in ascending order in both forms
-    # (the symmetric loop adds the j < i as the outer loop reaches them, then the j > i of its row)
-    assert all(v == 0.0 for v in res["rel"].values()), res["rel"]
+    # the coloured loop adds the terms of a particle near a block's start in another order than the serial
+    # loop (not bit-identical), so the fields differ at round-off, and the dynamics spread it a little
+    assert any(v > 0.0 for v in res["rel"].values()), res["rel"]
+    # race-free: two runs on two threads give the same bits
+    assert all(res["same"].values()), res["same"]
 
 
 def test_two_threads_agree_with_one_thread_at_round_off(tg_small):
-    """Taylor-Green, 30 steps: one thread (symmetric loops) against two threads (gather form in a
-    prange): every field within 1e-11 of its largest value."""
+    """Taylor-Green, 30 steps: one thread (serial symmetric loops) against two threads (the coloured
+    symmetric loops): every field within 1e-11 of its largest value; two 2-thread runs bit-identical."""
     _check_threads(_two_threads(tg_small, [], 30), 1e-11)
 
 
