@@ -154,3 +154,33 @@ def test_symmetric_switches(monkeypatch):
         assert not runtime.symmetric_enabled()
         with runtime.pinned(1):
             assert runtime.symmetric_enabled() == runtime.SYMMETRIC
+
+
+_POOL_PROBE = r"""
+import os, sys
+import numba
+from numba.np.ufunc import parallel
+# numba imported with NUMBA_NUM_THREADS=1 (its pool is of 1 thread); then the environment says 2 and numba
+# re-reads its config (as at every compilation): config 2, pool 1 -- set_num_threads(2) would raise
+os.environ["NUMBA_NUM_THREADS"] = "2"
+numba.config.reload_config()
+assert numba.config.NUMBA_NUM_THREADS == 2 and parallel.NUM_THREADS == 1
+from sphframe.scenario.build import build_from_file
+sim = build_from_file(sys.argv[1], ["particles.0.initial_condition.n_per_side=64", "kernel.h=0.015625"])
+assert sim.n >= sim.SERIAL_BELOW and sim.threads() == 1, sim.threads()
+sim.initialise()
+sim.run(max_steps=1)
+print("ok", sim.threads())
+"""
+
+
+def test_threads_capped_at_a_pool_launched_smaller(tmp_path):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    scene = Path(__file__).resolve().parents[2] / "scenarios" / "taylor_green_2d.yaml"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    r = subprocess.run([sys.executable, "-c", _POOL_PROBE, str(scene)], capture_output=True, text=True, env=env)
+    assert r.returncode == 0 and "ok 1" in r.stdout, r.stderr[-3000:]
