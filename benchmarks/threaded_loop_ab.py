@@ -11,7 +11,8 @@ calls each, and reports each variant's minimum time per call over the rounds:
 * ``gather 1t`` / ``gather 2t``: the gather form ``_loop_1`` (full list) on one / two threads;
 * ``colour 2t`` / ``colour 1t``: the coloured symmetric loop ``_loop_1_symp`` (half list), its schedule
   (:func:`sphframe.compile.colouring.colour_blocks`) computed in every call as the entry point does;
-* ``buffers 2t``: the experiment with per-thread accumulation buffers ``_loop_1_symb`` (half list);
+* ``buffers 2t``: the symmetric loop with per-thread accumulation buffers ``_loop_1_symb`` (half list), its
+  two chunks (:func:`sphframe.compile.colouring.row_chunks`) computed in every call as the entry point does;
 * ``schedule``: ``colour_blocks`` alone.
 
 The minimum of many short calls is the least disturbed by other jobs on a shared machine (a call of a
@@ -32,8 +33,7 @@ from taylor_green_vs_pysph import dt_of  # noqa: E402
 
 
 def variants(sim):
-    from sphframe.compile.colouring import colour_blocks
-    from sphframe.compile.runtime import chunks, pinned
+    from sphframe.compile.colouring import colour_blocks, row_chunks
 
     lp = [lp for lp in sim.loops if lp.is_pair][0]
     mod = sys.modules[lp.function.__module__]
@@ -49,8 +49,7 @@ def variants(sim):
     g, s, p, b = (getattr(mod, "_" + name + v) for v in ("", "_sym", "_symp", "_symb"))
 
     def buffers():
-        with pinned(2):
-            return b(*a_half, chunks(half[0]))
+        return b(*a_half, row_chunks(half[0], 2))
 
     return {"sym 1t": (1, lambda: s(*a_half)), "gather 1t": (1, lambda: g(*a_full)),
             "gather 2t": (2, lambda: g(*a_full)), "colour 2t": (2, lambda: p(*a_half, *colour_blocks(*half))),
@@ -64,6 +63,8 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=20)
     ap.add_argument("--calls", type=int, default=5)
     ap.add_argument("--name", default="threaded_loop_ab")
+    ap.add_argument("--shuffle", action="store_true",
+                    help="shuffle the particle storage first (no locality: the coloured schedule degenerates)")
     a = ap.parse_args(argv)
     from sphframe.scenario.build import build_from_file
 
@@ -74,6 +75,10 @@ def main(argv=None):
                                      f"integrator.dt.fixed={dt_of(nx)!r}", "run.threads=1",
                                      "integrator.name=leapfrog"])
         sim.run(max_steps=5)
+        if a.shuffle:
+            import numpy as np
+
+            sim._permute(np.random.default_rng(1).permutation(sim.n))
         vs, pairs, (blocks, _, colours) = variants(sim)
         for t, fn in vs.values():  # compile / warm
             numba.set_num_threads(t)
@@ -92,7 +97,8 @@ def main(argv=None):
         for k, v in best.items():
             rows.append([nx * nx, k, f"{v * 1e3:.3f}", f"{best['sym 1t'] / v:.2f}" if k != "schedule" else "-"])
         loads.append(load_average())
-    md = ("## Threaded symmetric pair loop, Taylor-Green 2D, loop calls (min over "
+    md = (f"## Threaded symmetric pair loop, Taylor-Green 2D{' (storage shuffled)' if a.shuffle else ''}, loop "
+          "calls (min over "
           f"{a.rounds} x {a.calls} interleaved calls)\n\n"
           + md_table(["N", "variant", "ms per call (min)", "x vs sym 1t"], rows)
           + "\nschedules: " + "; ".join(f"NX {nx}: {r['blocks']} blocks, per colour {r['blocks_per_colour']}"

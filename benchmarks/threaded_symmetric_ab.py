@@ -7,9 +7,10 @@ h = 1/NX, its fixed dt, leapfrog, Verlet skin 0.15).  Variants (environment of t
 
 * ``1t-sym``: one thread, the serial symmetric loop (each pair once; the default on one thread);
 * ``1t-gather``: one thread, ``SPHFRAME_SYMMETRIC=0`` (every loop in its gather form);
-* ``2t-colour``: two threads, the coloured symmetric loop ``_loop_k_symp`` (the default on threads);
-* ``2t-buffers``: two threads, ``SPHFRAME_SYMMETRIC_THREADS=buffers`` (per-thread accumulation buffers;
-  an experiment, see docs/performance.md);
+* ``2t-buffers``: two threads, the symmetric loop with per-thread accumulation buffers ``_loop_k_symb``
+  (the default on threads);
+* ``2t-colour``: two threads, ``SPHFRAME_SYMMETRIC_THREADS=colour``: the coloured symmetric loop
+  ``_loop_k_symp`` (blocks of rows, sphframe/compile/colouring.py);
 * ``2t-gather``: two threads, ``SPHFRAME_SYMMETRIC=0`` (the gather form in a ``prange``).
 
 Each run is benchmarks/_sphframe_worker.py (warm-up, then chunks of S steps timed, and
@@ -31,8 +32,8 @@ from taylor_green_vs_pysph import STEPS, sph_cmd  # noqa: E402
 VARIANTS = {
     "1t-sym": (1, {}),
     "1t-gather": (1, {"SPHFRAME_SYMMETRIC": "0"}),
-    "2t-colour": (2, {}),
-    "2t-buffers": (2, {"SPHFRAME_SYMMETRIC_THREADS": "buffers"}),
+    "2t-buffers": (2, {}),
+    "2t-colour": (2, {"SPHFRAME_SYMMETRIC_THREADS": "colour"}),
     "2t-gather": (2, {"SPHFRAME_SYMMETRIC": "0"}),
 }
 

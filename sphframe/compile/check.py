@@ -86,14 +86,14 @@ def check_parts(sim, source: str | None = None) -> None:
 def _variant(sim, module, name: str) -> str:
     """The compiled variant of loop ``name`` the run will call, where the loop has symmetric variants
     (each pair once; :func:`sphframe.compile.runtime.symmetric_enabled`): ``name_sym`` on one thread,
-    ``name_symp`` (coloured blocks) on several; else ``name`` (the gather form); only that one is
-    compiled at build time."""
+    ``name_symb`` (per-thread buffers) or ``name_symp`` (coloured blocks) on several; else ``name`` (the
+    gather form); only that one is compiled at build time."""
     threads = sim.threads() if callable(getattr(sim, "threads", None)) else numba.get_num_threads()
     if runtime.SYMMETRIC and hasattr(module, f"_{name}_sym"):
         if threads == 1:
             return name + "_sym"
         if runtime.SYMMETRIC_THREADS:
-            return name + "_symp"
+            return name + ("_symp" if runtime.coloured() else "_symb")
     return name
 
 

@@ -152,8 +152,9 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
     lines.append(f"PARTS = {parts_meta!r}")
     extra = ["from sphframe.compile.runtime import readonly as _ro, symmetric_enabled as _sym_on"]
     if any(symmetric_plan(plan) for plan in plans):
-        extra += ["from sphframe.compile.runtime import serial as _serial, buffers as _buffers, chunks as _chunks",
-                  "from sphframe.compile.colouring import colour_blocks as _colour, empty_schedule as _sched0"]
+        extra += ["from sphframe.compile.runtime import serial as _serial, coloured as _coloured, threads as _threads",
+                  "from sphframe.compile.colouring import colour_blocks as _colour, empty_schedule as _sched0, "
+                  "row_chunks as _chunks, empty_chunks as _chunks0"]
     src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=extra)
     modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
     return src, fingerprint(src, modules), entry_points
@@ -260,29 +261,24 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
 def _entry_lines(name, outer, w_fields, r_fields, consts, symmetric: bool) -> list[str]:
     """The entry point ``loop_k`` (read-only views of the fields the loop only reads, then the compiled
     variant) and ``loop_k_args`` (its arguments); for a loop with symmetric variants also
-    ``loop_k_symp_args`` (those of the coloured variant, with a stand-in schedule: for compiling it)."""
+    ``loop_k_symb_args`` and ``loop_k_symp_args`` (those of the threaded variants, with a stand-in
+    schedule: for compiling them)."""
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
+    args = ", ".join(call_args)
     lines = [f"def {name}({', '.join(outer)}):"]
-    if symmetric:  # each pair once: serial on one thread, coloured blocks on several (race-free)
-        lines.append("    if _sym_on():")
-        lines.append("        if _serial():")
-        lines.append(f"            return _{name}_sym({', '.join(call_args)})")
-        lines.append("        if _buffers():")
-        lines.append(f"            return _{name}_symb({', '.join(call_args)}, _chunks(nbr_start))")
-        lines.append(f"        return _{name}_symp({', '.join(call_args)}, *_colour(nbr_start, nbr_idx))")
-    lines.append(f"    return _{name}({', '.join(call_args)})")
-    lines.append("")
-    lines.append("")
-    lines.append(f"def {name}_args({', '.join(outer)}):")
-    lines.append(f"    return ({', '.join(call_args)},)")
-    lines.append("")
-    lines.append("")
+    if symmetric:  # each pair once: serial on one thread; on several per-thread buffers or coloured blocks
+        lines += ["    if _sym_on():",
+                  "        if _serial():",
+                  f"            return _{name}_sym({args})",
+                  "        if _coloured():",
+                  f"            return _{name}_symp({args}, *_colour(nbr_start, nbr_idx))",
+                  f"        return _{name}_symb({args}, _chunks(nbr_start, _threads()))"]
+    lines += [f"    return _{name}({args})", "", ""]
+    lines += [f"def {name}_args({', '.join(outer)}):", f"    return ({args},)", "", ""]
     if symmetric:
-        lines.append(f"def {name}_symp_args({', '.join(outer)}):")
-        lines.append(f"    return ({', '.join(call_args)}, *_sched0())")
-        lines.append("")
-        lines.append("")
+        lines += [f"def {name}_symb_args({', '.join(outer)}):", f"    return ({args}, _chunks0())", "", ""]
+        lines += [f"def {name}_symp_args({', '.join(outer)}):", f"    return ({args}, *_sched0())", "", ""]
     return lines
 
 
@@ -420,51 +416,55 @@ def _symmetric_loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, k
 
 
 def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, inner, pre, ops) -> list[str]:
-    """EXPERIMENT: ``_loop_k_symb``, the symmetric loop on threads with per-thread accumulation buffers:
-    chunk 0 of the rows adds into the fields, chunk t > 0 into a zeroed copy ``B_f[t - 1]`` of every
-    field the pair parts write; the copies are added to the fields before the post parts."""
+    """``_loop_k_symb`` (``_PARALLEL``), the symmetric variant for several threads with **per-thread
+    accumulation buffers** (argument ``chunks``: the row bounds of one chunk per thread, with equal
+    numbers of pairs, :func:`sphframe.compile.colouring.row_chunks`):
+
+    1. the rates zeroed and the ``init`` parts, in a ``prange`` over the particles;
+    2. a ``prange`` over the chunks: chunk 0 adds its pairs' contributions (to i and to j, wherever j
+       is) into the fields themselves, chunk t > 0 into ``B_f[t - 1]``, a zeroed copy of each field ``f``
+       the pair parts write; no two chunks write one array, so no two threads write one entry;
+    3. a ``prange`` over the particles: ``f[i] += B_f[0][i] + ...`` (in chunk order), then the ``post``
+       parts and the particle operations (the sums of i are complete).
+
+    Race-free and deterministic for a given number of chunks (the chunk bounds depend on the list and
+    the thread count only), whatever the particle order.  Not bit-identical to the serial form: a
+    particle's terms from the other chunks are summed in their buffer and added at the end, not in
+    ascending j.  Costs one zeroed copy per extra thread of the fields the pair parts write."""
     wp = []
     for item in plan.pair_ops:
         op = ops.get(item[0])
         writes = set(op.writes) if op is not None else set(item[2])
-        for f in item[2]:
-            if f in writes and f not in wp:
-                wp.append(f)
+        wp += [f for f in item[2] if f in writes and f not in wp]
     lines = ["@numba.njit(**_PARALLEL)", f"def _{name}_symb({', '.join(inner + ['chunks'])}):"]
     lines += pre
-    lines.append("    n = x.shape[0]")
-    lines.append("    nt = chunks.shape[0] - 1")
-    for f in wp:
-        lines.append(f"    B_{f} = np.zeros((max(nt - 1, 1),) + F_{f}.shape)")
+    lines += ["    n = x.shape[0]", "    nt = chunks.shape[0] - 1"]
+    lines += [f"    B_{f} = np.zeros((max(nt - 1, 1),) + F_{f}.shape)" for f in wp]
+    each = ["    for ii in numba.prange(n):", "        i = np.int64(ii)"]
     first = _zero_rates_body(plan, dim)
     for item in plan.pair_ops:
         if item[1].init is not None:
             first += call(item, "init", "i")
-    each = ["    for ii in numba.prange(n):", "        i = np.int64(ii)"]
     if first:
         lines += each + ["        " + s for s in first]
     lines.append("    for t in numba.prange(nt):")
-    for f in wp:
-        lines.append(f"        G_{f} = F_{f} if t == 0 else B_{f}[t - 1]")
+    lines += [f"        G_{f} = F_{f} if t == 0 else B_{f}[t - 1]" for f in wp]
     lines.append("        for i in range(chunks[t], chunks[t + 1]):")
-    for d in range(dim):
-        lines.append(f"            xi{d} = x[i, {d}]")
+    lines += [f"            xi{d} = x[i, {d}]" for d in range(dim)]
     lines.append("            for kk in range(nbr_start[i], nbr_start[i + 1]):")
     gcall = functools.partial(call, written="G_")
     lines += ["                " + s for s in _neighbour_lines(plan, dim, periodic, kernel_cls, gcall, kf, kdf, True)]
-    for f in wp:
-        lines.append(f"    V_{f} = F_{f}.reshape(F_{f}.size)")
-        lines.append(f"    W_{f} = B_{f}.reshape(B_{f}.shape[0], F_{f}.size)")
-        lines.append(f"    for ee in numba.prange(V_{f}.shape[0]):")
-        lines.append("        for t in range(nt - 1):")
-        lines.append(f"            V_{f}[ee] += W_{f}[t, ee]")
+    # rows of each field and buffer as flat vectors (any per-particle shape), for the sums
+    lines += [f"    V_{f} = F_{f}.reshape(n, F_{f}.size // max(n, 1))" for f in wp]
+    lines += [f"    W_{f} = B_{f}.reshape(B_{f}.shape[0], n, F_{f}.size // max(n, 1))" for f in wp]
     last = []
+    for f in wp:
+        last += ["for t in range(nt - 1):", f"    for e in range(V_{f}.shape[1]):", f"        V_{f}[i, e] += W_{f}[t, i, e]"]
     for item in plan.pair_ops:
         if item[1].post is not None:
             last += call(item, "post", "i")
     last += _particle_body(plan, call)
-    if last:
-        lines += each + ["        " + s for s in last]
+    lines += each + ["        " + s for s in last]
     lines += ["", ""]
     return lines
 

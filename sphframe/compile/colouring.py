@@ -159,3 +159,25 @@ def empty_schedule():
     """A one-block, one-colour schedule (the argument types of :func:`colour_blocks`' result), for
     compiling a threaded loop at build time."""
     return np.array([0, 0], np.int64), np.zeros(1, np.int64), np.array([0, 1], np.int64)
+
+
+@numba.njit(**JIT)
+def row_chunks(nbr_start, nthreads):
+    """Row bounds of ``nthreads`` contiguous chunks with about equal numbers of pairs (for the per-thread
+    buffers of ``_loop_k_symb``): chunk t is the rows ``bounds[t]:bounds[t + 1]``, the first row whose
+    pairs start at or after ``t / nthreads`` of the list."""
+    n = nbr_start.shape[0] - 1
+    t = max(1, nthreads)
+    bounds = np.empty(t + 1, np.int64)
+    total = nbr_start[n]
+    bounds[0] = 0
+    for k in range(1, t):
+        bounds[k] = min(n, np.searchsorted(nbr_start, (total * k) // t))
+        bounds[k] = max(bounds[k], bounds[k - 1])
+    bounds[t] = n
+    return bounds
+
+
+def empty_chunks():
+    """A two-chunk stand-in of :func:`row_chunks`' result (its type), for compiling at build time."""
+    return np.zeros(3, np.int64)

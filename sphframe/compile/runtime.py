@@ -16,9 +16,17 @@ def readonly(a):
 #: whether loops that have a symmetric variant use it (``SPHFRAME_SYMMETRIC=0`` turns it off: every loop
 #: then runs its gather form; for A/B comparisons and to rule the variant out)
 SYMMETRIC = os.environ.get("SPHFRAME_SYMMETRIC", "1") != "0"
-#: whether the symmetric variants also run on several threads (the coloured loop ``_loop_k_symp``,
-#: :mod:`sphframe.compile.colouring`); ``SPHFRAME_SYMMETRIC_THREADS=0``: threads run the gather form
-SYMMETRIC_THREADS = os.environ.get("SPHFRAME_SYMMETRIC_THREADS", "1") != "0"
+#: how the symmetric variants run on several threads (``SPHFRAME_SYMMETRIC_THREADS``): ``buffers`` (the
+#: default: ``_loop_k_symb``, per-thread accumulation buffers), ``colour`` (``_loop_k_symp``, coloured blocks
+#: of rows, :mod:`sphframe.compile.colouring`), or ``0``: threads run the gather form
+def threaded_form(value: str | None) -> str:
+    """``SPHFRAME_SYMMETRIC_THREADS``'s value as ``"buffers"``, ``"colour"`` or ``"0"`` (anything else: buffers)."""
+    return {"colour": "colour", "0": "0"}.get((value or "").strip().lower(), "buffers")
+
+
+THREADED_FORM = threaded_form(os.environ.get("SPHFRAME_SYMMETRIC_THREADS"))
+#: whether the symmetric variants also run on several threads
+SYMMETRIC_THREADS = THREADED_FORM in ("buffers", "colour")
 
 _get_num_threads = None
 #: the thread count of the run in progress (:func:`pinned`), so that a loop call does not ask numba
@@ -55,10 +63,16 @@ def pinned(t: int):
 def symmetric_enabled() -> bool:
     """True when the loops that have symmetric variants run one of them (and so read the half neighbour
     lists): enabled, and one thread (the serial ``_loop_k_sym``) or threads with
-    :data:`SYMMETRIC_THREADS` (the coloured ``_loop_k_symp``).  Otherwise the gather form runs."""
+    :data:`SYMMETRIC_THREADS` (``_loop_k_symb`` or ``_loop_k_symp``).  Otherwise the gather form runs."""
     if not SYMMETRIC:
         return False
     return SYMMETRIC_THREADS or threads() == 1
+
+
+def coloured() -> bool:
+    """On several threads the symmetric loops run the coloured variant (``SPHFRAME_SYMMETRIC_THREADS=colour``),
+    else the one with per-thread buffers."""
+    return THREADED_FORM == "colour"
 
 
 def serial() -> bool:
@@ -81,21 +95,3 @@ def available_threads() -> int:
         n = min(n, pool)
     return max(1, n)
 
-
-#: EXPERIMENT: ``SPHFRAME_SYMMETRIC_THREADS=buffers``: the threaded symmetric loops use per-thread buffers
-BUFFERS = os.environ.get("SPHFRAME_SYMMETRIC_THREADS", "1") == "buffers"
-
-
-def buffers() -> bool:
-    return BUFFERS
-
-
-def chunks(nbr_start):
-    """EXPERIMENT: row bounds of :func:`threads` chunks holding equal numbers of pairs."""
-    import numpy as np
-
-    t = threads()
-    n = nbr_start.shape[0] - 1
-    b = np.searchsorted(nbr_start, np.linspace(0, nbr_start[-1], t + 1)).astype(np.int64)
-    b[0], b[-1] = 0, n
-    return np.minimum(b, n)

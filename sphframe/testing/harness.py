@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from ..compile import codegen, runtime
-from ..compile.colouring import colour_blocks
+from ..compile.colouring import colour_blocks, row_chunks
 from ..components.base import BuildContext
 from ..fields import CORE_FIELDS
 from ..neighbours.cell_list import INDEX_DTYPE, build_neighbour_list
@@ -24,9 +24,10 @@ def evaluate_op(op, fields: dict, context: BuildContext, zero_rates=True, form=N
     """Run ``op`` once over ``fields`` (modified in place and returned).
 
     ``form``: ``None`` (as a run would: the symmetric variant on one thread where the operation has
-    one), ``"gather"``, ``"symmetric"`` (the serial symmetric variant, on the half list) or
-    ``"threaded"`` (the coloured symmetric variant ``_loop_k_symp``, on the half list); an operation,
-    or a part of a composite one, without ``Compiled.pair_symmetric`` runs its gather form.
+    one), ``"gather"``, ``"symmetric"`` (the serial symmetric variant, on the half list),
+    ``"buffered"`` (the threaded symmetric variant with per-chunk buffers ``_loop_k_symb``, 3 chunks) or
+    ``"coloured"`` (the coloured one ``_loop_k_symp``), both on the half list; an operation, or a part of
+    a composite one, without ``Compiled.pair_symmetric`` runs its gather form.
 
     ``fields`` must hold ``x`` and every field the operation reads and writes.  Written fields are
     zeroed first if they are rates (as in a real evaluation).  A composite operation (whose
@@ -97,10 +98,13 @@ def _variant(mod, name, form):
     if form is None:  # the entry point, as a run calls it
         return getattr(mod, name), has_sym and runtime.symmetric_enabled()
     args = getattr(mod, f"{name}_args")
-    if form == "threaded" and has_sym:  # the coloured variant (any thread count), on its schedule
+    if form == "coloured" and has_sym:  # the coloured variant (any thread count), on its schedule
         jit = getattr(mod, f"_{name}_symp")
         return (lambda *a: jit(*args(*a), *colour_blocks(a[2], a[3]))), True
-    sym = form in ("symmetric", "threaded") and has_sym
+    if form == "buffered" and has_sym:  # per-chunk buffers: 3 chunks, whatever the thread count
+        jit = getattr(mod, f"_{name}_symb")
+        return (lambda *a: jit(*args(*a), row_chunks(a[2], 3))), True
+    sym = form == "symmetric" and has_sym
     jit = getattr(mod, f"_{name}_sym" if sym else f"_{name}")
     return (lambda *a: jit(*args(*a))), sym
 

@@ -5,7 +5,7 @@ Every built-in term that provides ``Compiled.pair_symmetric`` is run on a random
 loop (:func:`sphframe.testing.evaluate_op` with ``form="gather"`` / ``"symmetric"``); the results
 must agree to 1e-12 of each field's largest value: the two forms add the same pair contributions in
 another order.  Also: a loop with one part that has no symmetric form stays in the gather form, and
-the entry point runs the coloured symmetric form (tests/unit/test_threaded_symmetric.py) on more than
+the entry point runs a threaded symmetric form (tests/unit/test_threaded_symmetric.py) on more than
 one thread.
 
 In fact the two forms agree bit for bit (asserted too): each side of a pair gets the expression the
@@ -150,9 +150,9 @@ def test_a_part_without_symmetric_form_keeps_the_gather_form():
 
 
 def test_symmetric_form_serial_on_one_thread_coloured_on_threads(monkeypatch):
-    """The entry point runs the serial symmetric form on one thread and the coloured one on several
+    """The entry point runs the serial symmetric form on one thread and a threaded one on several
     (runtime.serial); SPHFRAME_SYMMETRIC=0 (runtime.SYMMETRIC) turns both off, and
-    SPHFRAME_SYMMETRIC_THREADS=0 the coloured one (the gather form on threads, on full lists)."""
+    SPHFRAME_SYMMETRIC_THREADS=0 the threaded one (the gather form on threads, on full lists)."""
     monkeypatch.setattr(runtime, "_pinned", None)
     monkeypatch.setattr(runtime, "_get_num_threads", lambda: 1)
     assert runtime.symmetric_enabled() and runtime.serial()
@@ -194,7 +194,7 @@ for t, rep in ((1, 0), (2, 0), (2, 1)):
     out[t, rep] = {k: a.copy() for k, a in sim.fields.items() if a.dtype.kind == "f"}
     mods = [sys.modules[lp.function.__module__] for lp in sim.loops if lp.is_pair]
     names = [lp.function.__name__ for lp in sim.loops if lp.is_pair]
-    used[t] = [[len(getattr(m, "_" + n + v).signatures) > 0 for v in ("_sym", "_symp", "")]
+    used[t] = [[len(getattr(m, "_" + n + v).signatures) > 0 for v in ("_sym", "_symb", "")]
                for m, n in zip(mods, names)]
 rel, same = {}, {}
 for k in out[1, 0]:
@@ -220,22 +220,23 @@ def _two_threads(path, sets, steps):
 
 
 def _check_threads(res, tol):
-    # one thread: the serial symmetric variants ran; two threads: the coloured ones, and never the
-    # gather form (whose full lists the run did not build)
+    # one thread: the serial symmetric variants ran; two threads: the ones with per-thread buffers, and
+    # never the gather form (whose full lists the run did not build)
     assert all(sym for sym, _, _ in res["used"]["1"]), res["used"]
-    assert all(symp and not gather for _, symp, gather in res["used"]["2"]), res["used"]
+    assert all(symb and not gather for _, symb, gather in res["used"]["2"]), res["used"]
     bad = {k: v for k, v in res["rel"].items() if not v <= tol}
     assert not bad, bad
-    # the coloured loop adds the terms of a particle near a block's start in another order than the serial
-    # loop (not bit-identical), so the fields differ at round-off, and the dynamics spread it a little
+    # the threaded loop adds a particle's terms from the second thread's rows in a buffer, summed at the end
+    # (not bit-identical to the serial loop), so the fields differ at round-off, and the dynamics spread it
     assert any(v > 0.0 for v in res["rel"].values()), res["rel"]
     # race-free: two runs on two threads give the same bits
     assert all(res["same"].values()), res["same"]
 
 
 def test_two_threads_agree_with_one_thread_at_round_off(tg_small):
-    """Taylor-Green, 30 steps: one thread (serial symmetric loops) against two threads (the coloured
-    symmetric loops): every field within 1e-11 of its largest value; two 2-thread runs bit-identical."""
+    """Taylor-Green, 30 steps: one thread (serial symmetric loops) against two threads (the symmetric
+    loops with per-thread buffers): every field within 1e-11 of its largest value; two 2-thread runs
+    bit-identical."""
     _check_threads(_two_threads(tg_small, [], 30), 1e-11)
 
 

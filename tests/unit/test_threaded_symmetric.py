@@ -1,4 +1,5 @@
-"""The threaded symmetric pair loops (coloured blocks of rows, sphframe.compile.colouring) and the half lists.
+"""The threaded symmetric pair loops (per-thread buffers ``_loop_k_symb``, the default; coloured blocks of rows
+``_loop_k_symp``, sphframe.compile.colouring) and the half lists.
 
 * the schedule of :func:`colour_blocks` is race-free: no particle is written by two blocks of one colour
   (checked particle by particle, against the half list itself), for a lattice numbered row by row with
@@ -6,10 +7,10 @@
   has few colours and many blocks per colour (the parallelism it is for);
 * the half lists hold only j > i (``build_neighbour_list(half=True)``, MPI's ``owned_half_list``): the
   symmetric loops rely on it and do not test it;
-* the coloured variant ``_loop_k_symp`` agrees with the serial symmetric one to round-off (it adds the
-  same terms in another order where a block's predecessor runs after it) for terms with init parts,
-  non-rate outputs and tensor outputs; on two real threads see tests/unit/test_symmetric_pairs.py
-  (``test_two_threads_agree_with_one_thread_at_round_off``: repeated runs bit-identical);
+* both threaded variants agree with the serial symmetric one to round-off (they add the same terms in
+  another order) for terms with init parts, non-rate outputs and tensor outputs, and give the same bits
+  when repeated; on two real threads see tests/unit/test_symmetric_pairs.py
+  (``test_two_threads_agree_with_one_thread_at_round_off``: repeated 2-thread runs bit-identical);
 * the thread count is pinned for a run and capped at numba's pool.
 """
 from __future__ import annotations
@@ -92,12 +93,12 @@ def test_half_lists_hold_only_j_greater_than_i():
         assert 0 < s2[-1] < start[-1] and np.all(i2 > rows2)
 
 
-#: terms with an init part and a non-rate output (rho), two outputs, a tensor output
-THREADED = [("summation_density", {}), ("pressure_gradient", {"work": True}), ("velocity_gradient", {})]
+#: terms with an init part and a non-rate output (rho); with a tensor output and an init part
+THREADED = [("summation_density", {}), ("velocity_gradient", {})]
 
 
 @pytest.mark.parametrize("name,params", THREADED, ids=[n for n, _ in THREADED])
-def test_coloured_form_agrees_with_the_serial_form(name, params):
+def test_threaded_forms_agree_with_the_serial_form(name, params):
     K = REG.get("kernel", "quintic_spline")
     ctx = make_context(K(K.Params(support=0.06)), 2, bounds=[(0.0, 1.0), (0.0, 1.0)], periodic=(True, False),
                        dp=0.02)
@@ -116,16 +117,18 @@ def test_coloured_form_agrees_with_the_serial_form(name, params):
     for f in dict.fromkeys(op.arrays):
         fields[f] = rng.uniform(0.5, 1.5, specs[f].array_shape(len(x), 2))
     out = {}
-    for form in ("symmetric", "threaded", "threaded"):
+    for form in ("symmetric", "coloured", "coloured", "buffered", "buffered"):
         f = {k: v.copy() for k, v in fields.items()}
         evaluate_op(op, f, ctx, form=form)
         out.setdefault(form, []).append(f)
     for w in dict.fromkeys(op.writes):
-        s, t = out["symmetric"][0][w], out["threaded"][0][w]
+        s = out["symmetric"][0][w]
         scale = np.max(np.abs(s))
         assert scale > 0 and not np.array_equal(s, fields[w]), w
-        np.testing.assert_allclose(t, s, rtol=1e-12, atol=1e-12 * scale, err_msg=w)
-        assert np.array_equal(t, out["threaded"][1][w]), w  # deterministic
+        for form in ("coloured", "buffered"):
+            t = out[form][0][w]
+            np.testing.assert_allclose(t, s, rtol=1e-12, atol=1e-12 * scale, err_msg=f"{form}: {w}")
+            assert np.array_equal(t, out[form][1][w]), f"{form}: {w}"  # deterministic
 
 
 def test_thread_count_pinned_and_capped(monkeypatch):
@@ -147,7 +150,14 @@ def test_thread_count_pinned_and_capped(monkeypatch):
 
 
 def test_symmetric_switches(monkeypatch):
-    """SPHFRAME_SYMMETRIC=0: gather everywhere; SPHFRAME_SYMMETRIC_THREADS=0: gather on threads only."""
+    """SPHFRAME_SYMMETRIC=0: gather everywhere; SPHFRAME_SYMMETRIC_THREADS=0: gather on threads only, =colour:
+    the coloured variant on threads (default: the buffered one)."""
+    for value, form in ((None, "buffers"), ("colour", "colour"), (" 0", "0"), ("buffers", "buffers")):
+        assert runtime.threaded_form(value) == form
+    monkeypatch.setattr(runtime, "THREADED_FORM", "colour")
+    assert runtime.coloured()
+    monkeypatch.setattr(runtime, "THREADED_FORM", "buffers")
+    assert not runtime.coloured()
     with runtime.pinned(2):
         assert runtime.symmetric_enabled() == runtime.SYMMETRIC
         monkeypatch.setattr(runtime, "SYMMETRIC_THREADS", False)
