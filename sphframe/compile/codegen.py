@@ -23,16 +23,18 @@ Inside a pair loop, for each particle i (parallel over i, gather form: no write 
    once; every pair part whose support contains ``r`` is called;
 3. the ``post`` parts and the per-particle operations scheduled after this loop run.
 
-A loop whose pair parts all provide ``Compiled.pair_symmetric`` also gets two **symmetric**
-variants (:func:`_symmetric_loop_lines`): every pair i < j once, on the half neighbour list, its
-contributions added to both particles (the distance, ``W`` and ``W'/r`` and the shared factors
-computed once per pair).  The entry point ``loop_k`` runs the serial ``_loop_k_sym`` on one thread
-(bit-identical to the gather form) and the threaded ``_loop_k_symp`` on several: the rows cut into
-blocks coloured so that the blocks of one colour write disjoint particles
-(:mod:`sphframe.compile.colouring`), colour after colour, each colour's blocks in a ``prange``; it
-agrees with the serial form to round-off (another order of the same terms) and is race-free
-(:func:`sphframe.compile.runtime.symmetric_enabled`, ``SPHFRAME_SYMMETRIC=0`` /
-``SPHFRAME_SYMMETRIC_THREADS=0`` switch them off).  The gather form and the symmetric ones share the
+A loop whose pair parts all provide ``Compiled.pair_symmetric`` also gets three **symmetric**
+variants: every pair i < j once, on the half neighbour list, its contributions added to both
+particles (the distance, ``W`` and ``W'/r`` and the shared factors computed once per pair).  The
+entry point ``loop_k`` runs the serial ``_loop_k_sym`` on one thread (bit-identical to the gather
+form; :func:`_symmetric_loop_lines`) and on several threads ``_loop_k_symb``, one chunk of rows per
+thread, each adding into its own copy of the written fields, summed at the end
+(:func:`_buffered_loop_lines`), or with ``SPHFRAME_SYMMETRIC_THREADS=colour`` ``_loop_k_symp``, blocks
+of rows coloured so that the blocks of one colour write disjoint particles, colour after colour
+(:mod:`sphframe.compile.colouring`).  Both threaded ones are race-free and agree with the serial form
+to round-off (another order of the same terms); docs/performance.md, "Threaded symmetric pair loops".
+``SPHFRAME_SYMMETRIC=0`` / ``SPHFRAME_SYMMETRIC_THREADS=0`` switch them off
+(:func:`sphframe.compile.runtime.symmetric_enabled`).  The gather form and the symmetric ones share the
 statements of a neighbour (:func:`_neighbour_lines`).  A loop with any part lacking
 ``pair_symmetric`` (a third-party term) has the gather form only.
 """

@@ -106,11 +106,12 @@ class Compiled:
     contribution to *both* particles: to i what ``pair(i, j, dx, ...)`` adds, and to j what
     ``pair(j, i, -dx, ...)`` adds (the antisymmetric or symmetric counterpart).  Write each
     side's expression as the gather form computes it (negations are exact in floating point): the
-    two forms then give bit-identical results (each particle's sum takes its neighbours in ascending
+    two forms then give bit-identical results on one thread (each particle's sum takes its neighbours in ascending
     order in both).  A loop is evaluated in the symmetric
-    form when *every* pair part in it has one and the run has one thread (a symmetric loop writes
-    entry j, which would race across threads); otherwise the gather form ``pair`` runs.  See
-    docs/performance.md, "Symmetric pair evaluation".
+    form when *every* pair part in it has one (on several threads race-free, each thread adding into
+    its own copy of the fields, so the contributions must be additive); otherwise the gather form
+    ``pair`` runs.  See docs/performance.md, "Symmetric pair evaluation" and "Threaded symmetric pair
+    loops".
     """
 
     pair: Callable | None = None
