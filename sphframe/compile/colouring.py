@@ -1,4 +1,6 @@
-"""A race-free schedule for the threaded symmetric pair loops: blocks of rows, coloured.
+"""Schedules of the threaded symmetric pair loops: row chunks for the per-thread buffers (the default,
+:func:`row_chunks`), and coloured blocks of rows (``SPHFRAME_SYMMETRIC_THREADS=colour``,
+:func:`colour_blocks`, below).
 
 The symmetric variant of a pair loop visits every pair once, on the half neighbour list (row ``i``
 holds the ``j > i``), and adds the pair's contribution to both ``i`` and ``j``.  Run in parallel over

@@ -194,3 +194,17 @@ def test_threads_capped_at_a_pool_launched_smaller(tmp_path):
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     r = subprocess.run([sys.executable, "-c", _POOL_PROBE, str(scene)], capture_output=True, text=True, env=env)
     assert r.returncode == 0 and "ok 1" in r.stdout, r.stderr[-3000:]
+
+
+def test_row_chunks_balance_the_pairs():
+    """The buffered variant's chunks: contiguous, covering every row, each within one row's pairs of an
+    equal share (the lattice's rows near y = 0 are longer: periodic wraps)."""
+    from sphframe.compile.colouring import row_chunks
+
+    start, idx = _half(_lattice(50), 3.45 / 50, (True, True))
+    longest = int(np.diff(start).max())
+    for t in (1, 2, 3, 7):
+        b = row_chunks(start, t)
+        assert b[0] == 0 and b[-1] == len(start) - 1 and np.all(np.diff(b) >= 0) and len(b) == t + 1
+        pairs = np.diff(start[b])
+        assert pairs.sum() == start[-1] and np.all(np.abs(pairs - start[-1] / t) <= longest), (t, pairs)
