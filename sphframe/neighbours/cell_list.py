@@ -48,6 +48,12 @@ Algorithm
    the candidates in its neighbouring cells and tests
    ``sum_k dx_k**2 < cutoff**2`` with ``dx = x_i - x_j`` and, on periodic axes,
    ``dx -= L * rint(dx / L)`` (the same operations, in the same order, as the pair loops).
+   On the dense grid the extent of every cell is known (min and max of each coordinate over
+   its particles); where it shows that every candidate of a cell takes the same branch of the
+   minimum image (the rule for that is exact, :func:`_axis_shift`), the cell is scanned with a
+   constant shift and no branch per candidate.  A half list (``j > i``) passes over a cell whose
+   particles are all ``j < i`` without looking at them.  The passes are compiled for the
+   number of axes (a constant in their code, from the type of a tag array).
    The first pass only counts, a prefix sum gives ``start``, the second pass collects each
    ``i``'s neighbours in a scratch buffer (branch-free stores), sorts them and writes them to
    ``i``'s own slice of ``idx`` (no write conflicts, no atomics).  Below
@@ -250,41 +256,130 @@ def _ol_max_occupancy(cell_start, skeys):
 
 
 @njit(**JIT)
-def _visit(i, x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, ukeys,
-           order, write, out, jmin=0):
+def _axis_shift(xi, lo_c, hi_c, half, length, periodic):
+    """``(uniform, shift)``: whether the minimum image of ``d = xi - x_j`` along one axis takes the
+    same branch for every ``x_j`` in ``[lo_c, hi_c]`` (a cell's extent), and then the amount
+    ``L * rint(d / L)`` it subtracts (0.0 where ``|d| <= L / 2``, the branch not taken).
+
+    Exact, not a bound with a margin: ``fl(xi - x_j)`` is monotone in ``x_j``, so every ``d`` lies in
+    ``[fl(xi - hi_c), fl(xi - lo_c)]``; the branch ``|d| > L / 2`` and ``rint(fl(d / L))`` are
+    monotone in ``d``, so when both ends agree every ``d`` in between does.  ``d - shift`` is then
+    the value the per-candidate code computes, bit for bit (``d - 0.0 == d``, signed zeros too).
+    """
+    if not periodic:
+        return True, 0.0
+    dlo = xi - hi_c
+    dhi = xi - lo_c
+    if dlo >= -half and dhi <= half:
+        return True, 0.0
+    if dlo > half or dhi < -half:
+        k = np.rint(dlo / length)
+        if k == np.rint(dhi / length):
+            return True, length * k
+    return False, 0.0
+
+
+def _shifts_dense(cbox, cid, dim, xi, half, box, per):
+    ok, s0 = _axis_shift(xi[0], cbox[cid, 0], cbox[cid, 1], half[0], box[0], per[0])
+    s1 = s2 = 0.0
+    if ok and dim > 1:
+        ok, s1 = _axis_shift(xi[1], cbox[cid, 2], cbox[cid, 3], half[1], box[1], per[1])
+    if ok and dim > 2:
+        ok, s2 = _axis_shift(xi[2], cbox[cid, 4], cbox[cid, 5], half[2], box[2], per[2])
+    return ok, s0, s1, s2
+
+
+def _shifts_none(cbox, cid, dim, xi, half, box, per):
+    return False, 0.0, 0.0, 0.0
+
+
+def _cell_shifts(cbox, cid, dim, xi, half, box, per):
+    """``(uniform, s0, s1, s2)``: :func:`_axis_shift` on every axis for the cell ``cid`` of the
+    dense grid (``cbox``: the cells' extents, :func:`_cell_bounds`); never uniform for the sorted
+    keys (``cbox is None``).  Chosen by the argument types like :func:`_cell_span`."""
+    return (_shifts_none if cbox is None else _shifts_dense)(cbox, cid, dim, xi, half, box, per)
+
+
+@overload(_cell_shifts, jit_options=JIT)
+def _ol_cell_shifts(cbox, cid, dim, xi, half, box, per):
+    return _shifts_none if isinstance(cbox, types.NoneType) else _shifts_dense
+
+
+@njit(**JIT)
+def _scan_uniform(s, e, cnt, xs, order, dtag, xi, sh, cut2, write, out):
+    """Candidates ``s .. e - 1`` of a cell whose minimum image is the constant shift ``sh`` per
+    axis (:func:`_cell_shifts`): no branch per candidate, the same ``r2`` as :func:`_scan_each`.
+    ``dtag.ndim`` is the number of axes (a constant of the compiled code)."""
+    dim = dtag.ndim
+    for t in range(s, e):
+        d = (xi[0] - xs[t, 0]) - sh[0]
+        r2 = d * d
+        if dim > 1:
+            d = (xi[1] - xs[t, 1]) - sh[1]
+            r2 += d * d
+        if dim > 2:
+            d = (xi[2] - xs[t, 2]) - sh[2]
+            r2 += d * d
+        # branch-free (the hit rate is ~30-50 %, a branch would mispredict)
+        if write:
+            out[cnt] = order[t]
+        cnt += r2 < cut2
+    return cnt
+
+
+@njit(**JIT)
+def _scan_each(s, e, cnt, xs, order, dtag, xi, half, box, cut2, write, out):
+    """Candidates ``s .. e - 1``, the minimum image tested for each: the same operations, in the
+    same order, as the pair loops' (``|d| <= L / 2`` gives ``rint(d / L) == 0`` exactly, 0.5
+    rounding to even, so the division is only done beyond ``L / 2``: bit-identical to always
+    applying it)."""
+    dim = dtag.ndim
+    for t in range(s, e):
+        d = xi[0] - xs[t, 0]
+        if abs(d) > half[0]:
+            d = d - box[0] * np.rint(d / box[0])
+        r2 = d * d
+        if dim > 1:
+            d = xi[1] - xs[t, 1]
+            if abs(d) > half[1]:
+                d = d - box[1] * np.rint(d / box[1])
+            r2 += d * d
+        if dim > 2:
+            d = xi[2] - xs[t, 2]
+            if abs(d) > half[2]:
+                d = d - box[2] * np.rint(d / box[2])
+            r2 += d * d
+        if write:
+            out[cnt] = order[t]
+        cnt += r2 < cut2
+    return cnt
+
+
+@njit(**JIT)
+def _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
+           order, cbox, write, out, jmin=0):
     """Number of candidates ``j >= jmin`` of particle ``i`` (i itself included if ``i >= jmin``)
     with ``r2 < cut2`` (``jmin = i + 1``: the half list's ``j > i``; 0: all).
 
     If ``write``, they are stored, unordered, in ``out[:count]``; the stores are branch-free,
     so ``out`` needs room for ``count + 1`` entries.  ``xs = x[order]``: the candidates of a
-    cell are read contiguously.
+    cell are read contiguously.  Where a cell's extent (``cbox``, dense grid) shows that the
+    minimum image is the same for all its candidates, they are scanned without a branch each
+    (:func:`_scan_uniform`), else one by one (:func:`_scan_each`): the same lists.
     """
-    dim = x.shape[1]
-    p0 = per[0]
-    p1 = p2 = False
-    box0 = box[0]
-    box1 = box2 = 1.0
-    # |d| <= L / 2 gives rint(d / L) == 0 exactly (0.5 rounds to even), i.e. d unchanged: the
-    # minimum image is only evaluated beyond half0/1/2, which skips the divisions for nearly
-    # all candidates and keeps the result bit-identical to always applying it.
-    half0 = 0.5 * box0 if p0 else np.inf
-    half1 = half2 = np.inf
-    xi0 = x[i, 0]
-    xi1 = xi2 = 0.0
-    na, a0, a1, a2, a3, a4 = _axis_cells(coords[i, 0], n[0], p0, ext[i, 0])
+    dim = dtag.ndim  # a constant of the compiled code (dtag's type): the axis tests below fold away
+    three = dim == 3
+    xi = (x[i, 0], x[i, 1] if dim > 1 else 0.0, x[i, 2] if dim > 2 else 0.0)
+    bx = (box[0], box[1] if dim > 1 else 1.0, box[2] if dim > 2 else 1.0)
+    pr = (per[0], per[1] if dim > 1 else False, per[2] if dim > 2 else False)
+    half = (0.5 * bx[0] if pr[0] else np.inf, 0.5 * bx[1] if pr[1] else np.inf,
+            0.5 * bx[2] if pr[2] else np.inf)
+    na, a0, a1, a2, a3, a4 = _axis_cells(coords[i, 0], n[0], pr[0], ext[i, 0])
     nb, b0, b1, b2, b3, b4 = nc, c0, c1, c2, c3, c4 = 1, 0, 0, 0, 0, 0
     if dim > 1:
-        p1 = per[1]
-        box1 = box[1]
-        half1 = 0.5 * box1 if p1 else np.inf
-        xi1 = x[i, 1]
-        nb, b0, b1, b2, b3, b4 = _axis_cells(coords[i, 1], n[1], p1, ext[i, 1])
+        nb, b0, b1, b2, b3, b4 = _axis_cells(coords[i, 1], n[1], pr[1], ext[i, 1])
     if dim > 2:
-        p2 = per[2]
-        box2 = box[2]
-        half2 = 0.5 * box2 if p2 else np.inf
-        xi2 = x[i, 2]
-        nc, c0, c1, c2, c3, c4 = _axis_cells(coords[i, 2], n[2], p2, ext[i, 2])
+        nc, c0, c1, c2, c3, c4 = _axis_cells(coords[i, 2], n[2], pr[2], ext[i, 2])
     cnt = 0
     for qc in range(nc):
         cc = _pick(qc, c0, c1, c2, c3, c4)
@@ -294,54 +389,41 @@ def _visit(i, x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, u
                 aa = _pick(qa, a0, a1, a2, a3, a4)
                 s, e = _cell_span(aa, bb, cc, n, three, cell_start, skeys, ukeys)
                 # a half list: the j < jmin of the cell (a prefix: ascending j inside every cell)
-                # are neither stored nor measured
-                while s < e and order[s] < jmin:
+                # are neither stored nor measured; a cell of j < jmin only is passed over whole
+                if s == e or order[e - 1] < jmin:
+                    continue
+                while order[s] < jmin:
                     s += 1
-                for t in range(s, e):
-                    # same operations, in the same order, as the pair loops' minimum image
-                    d = xi0 - xs[t, 0]
-                    if abs(d) > half0:
-                        d = d - box0 * np.rint(d / box0)
-                    r2 = d * d
-                    if dim > 1:
-                        d = xi1 - xs[t, 1]
-                        if abs(d) > half1:
-                            d = d - box1 * np.rint(d / box1)
-                        r2 += d * d
-                    if dim > 2:
-                        d = xi2 - xs[t, 2]
-                        if abs(d) > half2:
-                            d = d - box2 * np.rint(d / box2)
-                        r2 += d * d
-                    # branch-free (the hit rate is ~30-50 %, a branch would mispredict)
-                    if write:
-                        out[cnt] = order[t]
-                    cnt += r2 < cut2
+                ok, s0, s1, s2 = _cell_shifts(cbox, aa + n[0] * (bb + n[1] * cc), dim, xi, half, bx, pr)
+                if ok:
+                    cnt = _scan_uniform(s, e, cnt, xs, order, dtag, xi, (s0, s1, s2), cut2, write, out)
+                else:
+                    cnt = _scan_each(s, e, cnt, xs, order, dtag, xi, half, bx, cut2, write, out)
     return cnt
 
 
 @njit(**PARALLEL)
-def _count_pass(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, ukeys,
-                order):
+def _count_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
+                order, cbox):
     """First pass: the number of neighbours of every particle."""
     counts = np.empty(x.shape[0], np.int64)
     dummy = np.empty(0, np.int64)
     for i in prange(x.shape[0]):
         # minus i itself: always a candidate (r2 == 0) of its own cell, visited exactly once
-        counts[i] = _visit(i, x, xs, coords, ext, n, per, box, cut2, three, cell_start,
-                           skeys, ukeys, order, False, dummy, 0) - 1
+        counts[i] = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start,
+                           skeys, ukeys, order, cbox, False, dummy, 0) - 1
     return counts
 
 
 @njit(**JIT)
-def _count_serial(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys,
-                  ukeys, order):
+def _count_serial(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys,
+                  ukeys, order, cbox):
     """:func:`_count_pass` without threads (small N: no thread start-up and barrier)."""
     counts = np.empty(x.shape[0], np.int64)
     dummy = np.empty(0, np.int64)
     for i in range(x.shape[0]):
-        counts[i] = _visit(i, x, xs, coords, ext, n, per, box, cut2, three, cell_start,
-                           skeys, ukeys, order, False, dummy, 0) - 1
+        counts[i] = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start,
+                           skeys, ukeys, order, cbox, False, dummy, 0) - 1
     return counts
 
 
@@ -430,11 +512,11 @@ def _prefix_sum(counts):
 
 @njit(**JIT)
 def _fill_range(i0, i1, buf, start, idx, x, xs, coords, ext, n, per, box, cut2,
-                three, cell_start, skeys, ukeys, order):
+                dtag, cell_start, skeys, ukeys, order, cbox):
     """Fill the slices of particles ``i0 .. i1 - 1``: collect in ``buf``, sort, drop i."""
     for i in range(i0, i1):
-        m = _visit(i, x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys,
-                   ukeys, order, True, buf, 0)
+        m = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys,
+                   ukeys, order, cbox, True, buf, 0)
         _sort_small(buf, m)
         w = start[i]
         for q in range(m):
@@ -444,8 +526,8 @@ def _fill_range(i0, i1, buf, start, idx, x, xs, coords, ext, n, per, box, cut2,
 
 
 @njit(**PARALLEL)
-def _fill_pass(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, ukeys,
-               order, counts):
+def _fill_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
+               order, cbox, counts):
     """Prefix sum of the counts, then second pass: every i fills (and sorts) its own slice.
 
     The prange runs over blocks of ``_FILL_BLOCK`` particles, one scratch buffer per block.
@@ -456,23 +538,23 @@ def _fill_pass(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, 
     for b in prange(nblock):
         buf = np.empty(nbuf, np.int64)
         _fill_range(b * _FILL_BLOCK, min(npart, (b + 1) * _FILL_BLOCK), buf, start, idx, x, xs,
-                    coords, ext, n, per, box, cut2, three, cell_start, skeys, ukeys, order)
+                    coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys, order, cbox)
     return start, idx
 
 
 @njit(**JIT)
-def _fill_serial(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, ukeys,
-                 order, counts):
+def _fill_serial(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
+                 order, cbox, counts):
     """:func:`_fill_pass` without threads."""
     start, idx, nbuf = _prefix_sum(counts)
     _fill_range(0, x.shape[0], np.empty(nbuf, np.int64), start, idx, x, xs, coords, ext, n, per,
-                box, cut2, three, cell_start, skeys, ukeys, order)
+                box, cut2, dtag, cell_start, skeys, ukeys, order, cbox)
     return start, idx
 
 
 @njit(**JIT)
-def _one_pass(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, ukeys,
-              order, half=False):
+def _one_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
+              order, cbox, half=False):
     """Count and fill in one serial pass (one thread): every particle's neighbours are appended
     to ``idx``, which grows as needed, so the candidates are scanned once instead of twice.
     ``half``: only the neighbours ``j > i`` (each pair once; the rows of the full list from their
@@ -495,15 +577,15 @@ def _one_pass(x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys, u
     nsamp = max(1, min(1024, npart // 16))
     tot = 0
     for s in range(nsamp):
-        tot += _visit((s * npart) // nsamp, x, xs, coords, ext, n, per, box, cut2, three,
-                      cell_start, skeys, ukeys, order, True, buf, 0) - 1  # (True: one compile of _visit)
+        tot += _visit((s * npart) // nsamp, x, xs, coords, ext, n, per, box, cut2, dtag,
+                      cell_start, skeys, ukeys, order, cbox, True, buf, 0) - 1  # (True: one compile of _visit)
     if half:
         tot //= 2
     idx = np.empty(max(64, int(1.04 * tot / nsamp * npart) + 2 * nbuf), INDEX_DTYPE)
     w = 0
     for i in range(npart):
-        m = _visit(i, x, xs, coords, ext, n, per, box, cut2, three, cell_start, skeys,
-                   ukeys, order, True, buf, i + 1 if half else 0)
+        m = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys,
+                   ukeys, order, cbox, True, buf, i + 1 if half else 0)
         if w + m > idx.shape[0]:  # grow to the size extrapolated from the particles so far
             est = int(1.05 * w / (i + 1) * npart) + 2 * m + 64
             grown = np.empty(max(est, w + m, (3 * idx.shape[0]) // 2), INDEX_DTYPE)
@@ -679,6 +761,27 @@ def _sorted_lookup(x, ncf, ucell, periodic):
 
 
 @njit(**JIT)
+def _cell_bounds(xs, cell_start):
+    """Extent of every cell of the dense grid: ``cbox[c, 2k], cbox[c, 2k + 1]`` = min and max of
+    axis ``k`` over the particles of cell ``c`` (``inf, -inf`` for an empty cell), from the
+    cell-sorted positions ``xs``.  :func:`_axis_shift` uses it to decide the minimum image of a
+    whole cell at once.  ``2 dim`` floats per cell: a few bytes per particle."""
+    ncell = cell_start.shape[0] - 1
+    dim = xs.shape[1]
+    cbox = np.empty((ncell, 2 * dim))
+    for c in range(ncell):
+        for k in range(dim):
+            lo_c = np.inf
+            hi_c = -np.inf
+            for t in range(cell_start[c], cell_start[c + 1]):
+                lo_c = min(lo_c, xs[t, k])
+                hi_c = max(hi_c, xs[t, k])
+            cbox[c, 2 * k] = lo_c
+            cbox[c, 2 * k + 1] = hi_c
+    return cbox
+
+
+@njit(**JIT)
 def _cell_sorted(x, order):
     """``x[order]``, the positions in cell order (the candidates of a cell read contiguously)."""
     npart, dim = x.shape
@@ -693,8 +796,9 @@ def _setup(x, cutoff, lo, hi, periodic, method):
     """Grid, cell of every particle, cell lookup tables and the cell-sorted positions.
 
     Returns ``(status, lookup)``; ``lookup`` are the arguments of the two passes after ``x``:
-    ``(xs, coords, ext, n, periodic, box, cut2, three, cell_start, skeys, ukeys, order)``, with
-    ``skeys = ukeys = None`` for the dense grid and ``cell_start = None`` for the sorted keys.
+    ``(xs, coords, ext, n, periodic, box, cut2, dtag, cell_start, skeys, ukeys, order, cbox)``, with
+    ``skeys = ukeys = None`` for the dense grid and ``cell_start = cbox = None`` for the sorted keys
+    (``cbox``: the extent of every cell of the dense grid, :func:`_cell_bounds`).
     The passes branch on ``skeys is None``, which numba resolves when it compiles them (dead
     branch pruning on a ``None`` argument): each lookup kind compiles only its own branch, and
     the numba library code of the sorted one (``searchsorted``) only in the runs that need it.
@@ -713,11 +817,15 @@ def _setup(x, cutoff, lo, hi, periodic, method):
     if method == 1 or (method == 0 and total <= DENSE_FACTOR * npart + DENSE_EXTRA):
         xs, coords, n, cell_start, order = _dense_lookup(x, ncf, cmin, ucell)
         skeys = ukeys = None
+        cbox = _cell_bounds(xs, cell_start)
     else:
         xs, coords, n, skeys, ukeys, order = _sorted_lookup(x, ncf, ucell, periodic)
-        cell_start = None
-    return _OK, (xs, coords, ext, n, periodic, box, cutoff * cutoff, dim == 3, cell_start, skeys, ukeys,
-                 order)
+        cell_start = cbox = None
+    # dtag: an empty array with one axis per dimension: the passes are compiled for its type, so
+    # the number of axes is a constant in their code (a 2D scene compiles, and runs, 2D code)
+    dtag = np.empty((0,) * dim)
+    return _OK, (xs, coords, ext, n, periodic, box, cutoff * cutoff, dtag, cell_start, skeys, ukeys,
+                 order, cbox)
 
 
 # ----------------------------------------------------------------------------- public API
