@@ -20,6 +20,7 @@ from .errors import SimulationError
 from .interrupt import check as _interrupt_check
 from .neighbours.cell_list import INDEX_DTYPE, build_neighbour_list
 from .neighbours.order import cell_order, inverse_permutation
+from .neighbours.validity import list_still_valid
 
 
 @njit(**PARALLEL)
@@ -58,7 +59,7 @@ def _max_displacement_par(x, x0, box, periodic):
         s = 0.0
         for d in range(x.shape[1]):
             e = x[i, d] - x0[i, d]
-            if periodic[d]:
+            if periodic[d] and abs(e) > 0.5 * box[d]:  # |e| <= L/2: rint(e/L) is (+-)0, e unchanged
                 e -= box[d] * np.rint(e / box[d])
             s += e * e
         best[i] = s
@@ -68,7 +69,9 @@ def _max_displacement_par(x, x0, box, periodic):
 @njit(**JIT)
 def _max_displacement_ser(x, x0, box, periodic):
     """:func:`_max_displacement_par` on one thread, without the temporary array (the same value, as
-    :func:`_max_norm_ser`)."""
+    :func:`_max_norm_ser`).  Both take the minimum image only where ``|e| > L/2``: below, ``rint(e/L)``
+    is a zero (``e/L`` is at most 0.5 in magnitude, which rounds to even) and ``e - L * (+-0)`` is ``e``
+    up to the sign of a zero, which ``e * e`` drops: the same value without a division per entry."""
     if x.shape[0] == 0:
         return 0.0
     best = -np.inf
@@ -76,7 +79,7 @@ def _max_displacement_ser(x, x0, box, periodic):
         s = 0.0
         for d in range(x.shape[1]):
             e = x[i, d] - x0[i, d]
-            if periodic[d]:
+            if periodic[d] and abs(e) > 0.5 * box[d]:  # as in _max_displacement_par: no division
                 e -= box[d] * np.rint(e / box[d])
             s += e * e
         if s > best:
@@ -351,9 +354,7 @@ class Simulation:
         key = ("half", cutoff) if half else cutoff
         c = self._lists.get(key)
         if c is not None and c.x0.shape == x.shape:
-            if self.skin == 0.0:
-                pass
-            elif 2.0 * _max_displacement(x, c.x0, self._box, self._pmask) < c.radius - cutoff:
+            if self.skin > 0.0 and self._list_valid(c, x, cutoff):
                 return c.start, c.idx
         radius = cutoff * (1.0 + self.skin)
         if self._pmask.any():  # the skin may not take the list beyond half of a periodic box
@@ -368,6 +369,20 @@ class Simulation:
         self.list_builds += 1
         self._lists[key] = _CachedList(start, idx, x.copy(), radius, cutoff, accounted)
         return start, idx
+
+    def _list_valid(self, c, x, cutoff) -> bool:
+        """Whether the cached list ``c`` still holds every pair closer than ``cutoff``: no particle has
+        moved half the skin (the classic rule), or, in a serial run, the relative displacements of the
+        particles that could matter are below the skin (:func:`~sphframe.neighbours.validity.list_still_valid`;
+        the loops take the same pairs from a reused list as from a new one, so the results do not change)."""
+        d = _max_displacement(x, c.x0, self._box, self._pmask)
+        if 2.0 * d < c.radius - cutoff:
+            return True
+        return self.exchange is None and self.RELATIVE_LIST_TEST and list_still_valid(
+            x, c.x0, self._box, self._pmask, cutoff, c.radius, d)
+
+    #: reuse a list while the relative displacements allow it (:meth:`_list_valid`); False: the classic rule only
+    RELATIVE_LIST_TEST = True
 
     @staticmethod
     def half_list(lp) -> bool:

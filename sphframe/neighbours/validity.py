@@ -1,0 +1,223 @@
+"""When a Verlet neighbour list can be reused: a test on the particles' *relative* displacements.
+
+A list built at positions ``x0`` with radius ``R`` (the cut-off ``c`` plus the skin) holds every pair
+closer than ``R`` then.  The classic rule (Verlet 1967; Allen & Tildesley 1987, sec. 5.3.1) reuses it
+while ``2 max_i |d_i| < R - c``, with ``d_i`` the displacement of particle i since the build: a pair
+(i, j) outside the list (``r0 >= R``) is now at ``r >= r0 - |d_i - d_j| >= R - 2 max|d| > c``.  In a
+smooth flow neighbours move nearly together, and ``|d_i - d_j|`` stays far below ``2 max|d|`` long
+after the classic rule has asked for a new list.  :func:`list_still_valid` bounds ``|d_i - d_j|``
+for every pair that could matter instead:
+
+* a grid of cells of side at least ``a`` (``a = 1.5 R``, :data:`SIDE_FACTOR`) is laid over ``x0``; a
+  pair with ``r0 < a - delta`` has its particles in neighbouring cells (at most one apart along every
+  axis; ``delta = 1e-9 a``: the round-off of a cell index, a few ulps, is far below it);
+* (a) every pair with ``r0 >= a - delta`` is still farther than ``c`` if ``2 max|d| < a - delta - c``
+  (with ``a = 1.5 R`` this allows 4.8 times the classic displacement at the default skin 0.15);
+* (b) for two neighbouring cells A, B, every ``d_i - d_j`` (i in A, j in B) lies in the box
+  ``[min_A d - max_B d, max_A d - min_B d]`` (per axis; ``min_A d`` the smallest displacement
+  component in A), whose largest norm bounds ``|d_i - d_j|``; if it is below ``R - c`` for every such
+  cell pair, the pairs of (a)'s complement outside the list are farther than ``c`` too.
+
+So every pair closer than ``c`` is in the list while the test passes: the lists are as good as
+rebuilt ones.  The loops take only the pairs inside their cut-off from a list, in the list's
+(ascending) order, so *when* a list is rebuilt never changes a result; only the count of candidate
+pairs visited (``stats.pair_interactions``) differs.  Displacements are minimum images of
+``x - x0`` on periodic axes (the wrap moves a particle by a box length).  Where the grid would have
+more than ``4 N + 64`` cells (particles far apart on an open axis) the test gives up (False: rebuild).
+The bound and the comparisons carry a relative margin of 1e-9 for their own round-off.
+
+Cost: one pass over the particles (their displacement and cell) and a few over the cells (sliding
+minima and maxima over the 3**dim cells around each); it runs only when the classic rule fails
+(Taylor-Green, 40 000 particles: about 0.5 ms, against 25 ms for a list build; docs/performance.md).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from sphframe.compile.flags import JIT
+
+__all__ = ["list_still_valid"]
+
+#: relative margin of the test (cell faces, the bound's own round-off)
+MARGIN = 1e-9
+#: the test gives up beyond this many cells per particle (plus CELLS_EXTRA)
+CELLS_PER_PARTICLE = 4
+CELLS_EXTRA = 64
+#: side of the cells of the test, as a fraction of the list radius
+SIDE_FACTOR = 1.5
+
+
+@njit(**JIT)
+def _grid(x0, side_min, box, periodic):
+    """Cells of side >= ``side_min`` over ``x0``: ``(ncell per axis, side, origin, total)``;
+    periodic axes: ``floor(L / side_min)`` cells of ``L / n`` from 0 (indices taken modulo n)."""
+    n, dim = x0.shape
+    nc = np.empty(dim, np.int64)
+    side = np.empty(dim)
+    org = np.empty(dim)
+    total = 1.0
+    for k in range(dim):
+        if periodic[k]:
+            m = max(1.0, math.floor(box[k] / side_min))
+            side[k] = box[k] / m
+            org[k] = 0.0
+        else:
+            lo = np.inf
+            hi = -np.inf
+            for i in range(n):
+                lo = min(lo, x0[i, k])
+                hi = max(hi, x0[i, k])
+            side[k] = side_min
+            org[k] = lo
+            m = math.floor((hi - lo) / side_min) + 1.0
+        total *= m
+        nc[k] = np.int64(min(m, 2.0 ** 40))
+    return nc, side, org, total
+
+
+@njit(**JIT)
+def _cell_id(x0, i, nc, org, inv, periodic):
+    """Cell ``c0 + n0 (c1 + n1 c2)`` of ``x0[i]``: ``floor((v - org) / side)`` per axis (wrapped on a
+    periodic axis, clipped on an open one; its rounding moves a particle by one cell only within ulps
+    of a face, far inside ``delta``)."""
+    cid = 0
+    mul = 1
+    for k in range(x0.shape[1]):
+        q = np.int64(math.floor((x0[i, k] - org[k]) * inv[k]))
+        if q < 0 or q >= nc[k]:
+            q = q % nc[k] if periodic[k] else min(max(q, 0), nc[k] - 1)
+        cid += mul * q
+        mul *= nc[k]
+    return cid
+
+
+@njit(**JIT)
+def _flush(lo, hi, cid, l0, l1, l2, h0, h1, h2):
+    dim = lo.shape[1]
+    lo[cid, 0] = min(lo[cid, 0], l0)
+    hi[cid, 0] = max(hi[cid, 0], h0)
+    if dim > 1:
+        lo[cid, 1] = min(lo[cid, 1], l1)
+        hi[cid, 1] = max(hi[cid, 1], h1)
+    if dim > 2:
+        lo[cid, 2] = min(lo[cid, 2], l2)
+        hi[cid, 2] = max(hi[cid, 2], h2)
+
+
+@njit(**JIT)
+def _displacement_ranges(x, x0, box, periodic, nc, side, org):
+    """Per cell of ``x0`` (:func:`_cell_id`) and axis, the smallest and largest displacement
+    component: ``(lo, hi)``, arrays ``(cells, dim)``; ``inf, -inf`` in an empty cell.  Consecutive
+    particles of one cell (the common case) are gathered in registers and stored once."""
+    n, dim = x.shape
+    inv = np.empty(dim)
+    ncell = 1
+    for k in range(dim):
+        inv[k] = 1.0 / side[k]
+        ncell *= nc[k]
+    lo = np.full((ncell, dim), np.inf)
+    hi = np.full((ncell, dim), -np.inf)
+    cur = -1
+    l0 = l1 = l2 = np.inf
+    h0 = h1 = h2 = -np.inf
+    for i in range(n):
+        cid = _cell_id(x0, i, nc, org, inv, periodic)
+        if cid != cur:
+            if cur >= 0:
+                _flush(lo, hi, cur, l0, l1, l2, h0, h1, h2)
+            cur = cid
+            l0 = l1 = l2 = np.inf
+            h0 = h1 = h2 = -np.inf
+        for k in range(dim):
+            d = x[i, k] - x0[i, k]
+            if periodic[k] and abs(d) > 0.5 * box[k]:
+                d -= box[k] * np.rint(d / box[k])
+            if k == 0:
+                l0 = min(l0, d)
+                h0 = max(h0, d)
+            elif k == 1:
+                l1 = min(l1, d)
+                h1 = max(h1, d)
+            else:
+                l2 = min(l2, d)
+                h2 = max(h2, d)
+    if cur >= 0:
+        _flush(lo, hi, cur, l0, l1, l2, h0, h1, h2)
+    return lo, hi
+
+
+@njit(**JIT)
+def _window(lo, hi, inner, m, outer, per):
+    """Sliding minimum of ``lo`` and maximum of ``hi`` over offsets -1..1 along one grid axis of
+    ``m`` cells (cell ``a + inner (c + m b)``), wrapped if ``per`` else clipped at the ends."""
+    wlo = lo.copy()
+    whi = hi.copy()
+    dim = lo.shape[1]
+    for b in range(outer):
+        for c in range(m):
+            for o in (-1, 1):
+                q = c + o
+                if per:
+                    q %= m
+                elif q < 0 or q >= m:
+                    continue
+                for a in range(inner):
+                    t = a + inner * (c + m * b)
+                    u = a + inner * (q + m * b)
+                    for k in range(dim):
+                        wlo[t, k] = min(wlo[t, k], lo[u, k])
+                        whi[t, k] = max(whi[t, k], hi[u, k])
+    return wlo, whi
+
+
+@njit(**JIT)
+def _pairs_bound(lo, hi, nc, periodic):
+    """Square of a bound on ``|d_i - d_j|`` over the pairs of neighbouring cells (at most one apart
+    along every axis): per cell A and axis k, ``max(hi_A - min lo, max hi - lo_A)`` with the minimum and
+    maximum over the 3**dim cells around A (sliding windows, axis by axis: the stencil is a box), summed
+    in squares over the axes (at least the largest ``|d_i - d_j|``, i in A, j around it)."""
+    dim = nc.shape[0]
+    wlo = lo
+    whi = hi
+    inner = 1
+    for k in range(dim):
+        outer = lo.shape[0] // (inner * nc[k])
+        wlo, whi = _window(wlo, whi, inner, nc[k], outer, periodic[k])
+        inner *= nc[k]
+    worst = 0.0
+    for t in range(lo.shape[0]):
+        if not lo[t, 0] <= hi[t, 0]:
+            continue  # empty cell
+        s = 0.0
+        for k in range(dim):
+            g = max(hi[t, k] - wlo[t, k], whi[t, k] - lo[t, k])
+            s += g * g
+        worst = max(worst, s)
+    return worst
+
+
+@njit(**JIT)
+def _still_valid(x, x0, box, periodic, cutoff, radius, dmax):
+    a = radius * SIDE_FACTOR
+    reach = a * (1.0 - MARGIN)
+    if not 2.0 * dmax * (1.0 + MARGIN) < reach - cutoff:  # (a)
+        return False
+    nc, side, org, total = _grid(x0, a, box, periodic)
+    if not total <= CELLS_PER_PARTICLE * x.shape[0] + CELLS_EXTRA:
+        return False
+    lo, hi = _displacement_ranges(x, x0, box, periodic, nc, side, org)
+    worst = math.sqrt(_pairs_bound(lo, hi, nc, periodic))
+    return worst * (1.0 + MARGIN) + MARGIN * radius < radius - cutoff  # (b)
+
+
+def list_still_valid(x, x0, box, periodic, cutoff, radius, dmax) -> bool:
+    """Whether a list of radius ``radius`` built at ``x0`` still holds every pair closer than
+    ``cutoff`` at ``x`` (module docstring); ``dmax``: the largest displacement ``max_i |x_i - x0_i|``
+    (minimum image), already known to the caller.  ``box``: the periodic lengths (1 elsewhere),
+    ``periodic``: bool per axis.  False when it cannot tell (then rebuild)."""
+    if x.shape[0] == 0 or x.shape != x0.shape:
+        return False
+    return bool(_still_valid(x, x0, box, periodic, float(cutoff), float(radius), float(dmax)))
