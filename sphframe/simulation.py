@@ -199,6 +199,8 @@ class _CachedList:
     cutoff: float = 0.0
     #: the ordered pairs (i, j) of owned particles i that a loop over this list accounts for
     accounted: int = 0
+    #: the classic reuse rule (max displacement) has failed: only the relative test is run (Simulation._list_valid)
+    beyond_classic: bool = False
 
 
 @dataclass
@@ -375,11 +377,16 @@ class Simulation:
         moved half the skin (the classic rule), or, in a serial run, the relative displacements of the
         particles that could matter are below the skin (:func:`~sphframe.neighbours.validity.list_still_valid`;
         the loops take the same pairs from a reused list as from a new one, so the results do not change)."""
-        d = _max_displacement(x, c.x0, self._box, self._pmask)
-        if 2.0 * d < c.radius - cutoff:
-            return True
-        return self.exchange is None and self.RELATIVE_LIST_TEST and list_still_valid(
-            x, c.x0, self._box, self._pmask, cutoff, c.radius, d)
+        relative = self.exchange is None and self.RELATIVE_LIST_TEST
+        if not (relative and c.beyond_classic):
+            d = _max_displacement(x, c.x0, self._box, self._pmask)
+            if 2.0 * d < c.radius - cutoff:
+                return True
+            if not relative:
+                return False
+            c.beyond_classic = True  # from now on one pass gives both (the classic rule fails for good)
+            return list_still_valid(x, c.x0, self._box, self._pmask, cutoff, c.radius, d)
+        return list_still_valid(x, c.x0, self._box, self._pmask, cutoff, c.radius)
 
     #: reuse a list while the relative displacements allow it (:meth:`_list_valid`); False: the classic rule only
     RELATIVE_LIST_TEST = True

@@ -110,8 +110,9 @@ def _flush(lo, hi, cid, l0, l1, l2, h0, h1, h2):
 @njit(**JIT)
 def _displacement_ranges(x, x0, box, periodic, nc, side, org):
     """Per cell of ``x0`` (:func:`_cell_id`) and axis, the smallest and largest displacement
-    component: ``(lo, hi)``, arrays ``(cells, dim)``; ``inf, -inf`` in an empty cell.  Consecutive
-    particles of one cell (the common case) are gathered in registers and stored once."""
+    component, and the largest squared displacement: ``(lo, hi, d2max)``, ``lo, hi`` arrays
+    ``(cells, dim)``, ``inf, -inf`` in an empty cell.  Consecutive particles of one cell (the common
+    case) are gathered in registers and stored once."""
     n, dim = x.shape
     inv = np.empty(dim)
     ncell = 1
@@ -123,6 +124,7 @@ def _displacement_ranges(x, x0, box, periodic, nc, side, org):
     cur = -1
     l0 = l1 = l2 = np.inf
     h0 = h1 = h2 = -np.inf
+    d2max = 0.0
     for i in range(n):
         cid = _cell_id(x0, i, nc, org, inv, periodic)
         if cid != cur:
@@ -131,10 +133,12 @@ def _displacement_ranges(x, x0, box, periodic, nc, side, org):
             cur = cid
             l0 = l1 = l2 = np.inf
             h0 = h1 = h2 = -np.inf
+        s = 0.0
         for k in range(dim):
             d = x[i, k] - x0[i, k]
             if periodic[k] and abs(d) > 0.5 * box[k]:
                 d -= box[k] * np.rint(d / box[k])
+            s += d * d
             if k == 0:
                 l0 = min(l0, d)
                 h0 = max(h0, d)
@@ -144,9 +148,10 @@ def _displacement_ranges(x, x0, box, periodic, nc, side, org):
             else:
                 l2 = min(l2, d)
                 h2 = max(h2, d)
+        d2max = max(d2max, s)
     if cur >= 0:
         _flush(lo, hi, cur, l0, l1, l2, h0, h1, h2)
-    return lo, hi
+    return lo, hi, d2max
 
 
 @njit(**JIT)
@@ -203,21 +208,24 @@ def _pairs_bound(lo, hi, nc, periodic):
 def _still_valid(x, x0, box, periodic, cutoff, radius, dmax):
     a = radius * SIDE_FACTOR
     reach = a * (1.0 - MARGIN)
-    if not 2.0 * dmax * (1.0 + MARGIN) < reach - cutoff:  # (a)
+    if dmax >= 0.0 and not 2.0 * dmax * (1.0 + MARGIN) < reach - cutoff:  # (a), dmax known
         return False
     nc, side, org, total = _grid(x0, a, box, periodic)
     if not total <= CELLS_PER_PARTICLE * x.shape[0] + CELLS_EXTRA:
         return False
-    lo, hi = _displacement_ranges(x, x0, box, periodic, nc, side, org)
+    lo, hi, d2max = _displacement_ranges(x, x0, box, periodic, nc, side, org)
+    if not 2.0 * math.sqrt(d2max) * (1.0 + MARGIN) < reach - cutoff:  # (a)
+        return False
     worst = math.sqrt(_pairs_bound(lo, hi, nc, periodic))
     return worst * (1.0 + MARGIN) + MARGIN * radius < radius - cutoff  # (b)
 
 
-def list_still_valid(x, x0, box, periodic, cutoff, radius, dmax) -> bool:
+def list_still_valid(x, x0, box, periodic, cutoff, radius, dmax=None) -> bool:
     """Whether a list of radius ``radius`` built at ``x0`` still holds every pair closer than
     ``cutoff`` at ``x`` (module docstring); ``dmax``: the largest displacement ``max_i |x_i - x0_i|``
-    (minimum image), already known to the caller.  ``box``: the periodic lengths (1 elsewhere),
+    (minimum image) where the caller knows it (it saves the pass over the particles when (a) fails
+    already), else None.  ``box``: the periodic lengths (1 elsewhere),
     ``periodic``: bool per axis.  False when it cannot tell (then rebuild)."""
     if x.shape[0] == 0 or x.shape != x0.shape:
         return False
-    return bool(_still_valid(x, x0, box, periodic, float(cutoff), float(radius), float(dmax)))
+    return bool(_still_valid(x, x0, box, periodic, float(cutoff), float(radius), -1.0 if dmax is None else float(dmax)))

@@ -58,7 +58,9 @@ def test_a_reused_list_holds_every_pair_closer_than_the_cutoff(dim, periodic):
         x0, x, cut, radius, lo, hi, per, box = _case(rng, dim, periodic)
         d = _min_image(x - x0, box, per)
         dmax = float(np.sqrt((d * d).sum(1)).max())
-        if not list_still_valid(x, x0, box, per, cut, radius, dmax):
+        ok = list_still_valid(x, x0, box, per, cut, radius, dmax)
+        assert ok == list_still_valid(x, x0, box, per, cut, radius)  # dmax found by the test itself
+        if not ok:
             continue
         start, idx = build_neighbour_list(x0, radius, lo, hi, per)
         missing = _pairs_within(x, cut, box, per) - _listed(start, idx)
