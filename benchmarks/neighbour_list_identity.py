@@ -6,9 +6,9 @@
 1D, 2D, 3D; periodic or open axes at random; uniform clouds, lattices whose spacing divides the
 cut-off (particles on the cell faces), particles on and one ulp outside the periodic faces, clusters
 with a far outlier; every method ("auto", "dense", "sorted"), full and half lists: 288 lists, saved
-to ``DIR/lists.npz`` and compared with ``np.array_equal`` (dtype included).  Run ``save`` from a
-directory outside this checkout with ``PYTHONPATH`` set to an export of the old code (the script's
-own directory comes first on ``sys.path``, so copy it next to the export or run it from /tmp).
+to ``DIR/lists.npz`` and compared with ``np.array_equal`` (dtype included).  Run ``save`` with
+``PYTHONPATH`` set to an export of the old code (``git archive main | tar -x -C /tmp/main_tree``): it
+comes before the editable install on ``sys.path``.
 """
 import sys
 import numpy as np
