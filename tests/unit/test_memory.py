@@ -30,6 +30,8 @@ def test_the_stale_list_is_freed_before_its_successor_is_built(tg_small, monkeyp
         return build(*args, **kw)
 
     monkeypatch.setattr(simulation, "build_neighbour_list", spy)
+    # (a uniform translation keeps the list valid under the relative-displacement rule: the classic one only)
+    monkeypatch.setattr(sim, "RELATIVE_LIST_TEST", False)
     sim.fields["x"][:] = np.mod(sim.fields["x"] + 0.37 * sim.kernel.h, 1.0)  # beyond half the skin: a rebuild
     sim.neighbours(cut)
     assert seen == [True]
