@@ -384,7 +384,7 @@ class Simulation:
                 return True
             if not relative:
                 return False
-            c.beyond_classic = True  # from now on one pass gives both (the classic rule fails for good)
+            c.beyond_classic = True  # from now on the test alone, one pass (it is exact by itself)
             return list_still_valid(x, c.x0, self._box, self._pmask, cutoff, c.radius, d)
         return list_still_valid(x, c.x0, self._box, self._pmask, cutoff, c.radius)
 
