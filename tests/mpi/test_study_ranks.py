@@ -11,8 +11,9 @@ from mpitools import env  # noqa: E402
 def test_study_case_on_two_ranks_matches_the_in_process_case(tg_file, monkeypatch):
     from sphframe.study import parse_vary, run_study
 
-    for k, v in env().items():
-        monkeypatch.setenv(k, v)
+    # the cache only: the launcher gives each rank NUMBA_NUM_THREADS=1 itself, and changing NUMBA_NUM_THREADS
+    # in this process would make numba's next compile here refuse its launched pool (RuntimeError)
+    monkeypatch.setenv("SPHFRAME_CACHE_DIR", env()["SPHFRAME_CACHE_DIR"])
     varies = [parse_vary("integrator.dt.cfl=0.3")]
     a = run_study(str(tg_file), varies, max_steps=30, metric="taylor_green", use_dask=False)
     b = run_study(str(tg_file), varies, max_steps=30, metric="taylor_green", use_dask=False, ranks=2)
