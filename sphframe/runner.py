@@ -41,11 +41,13 @@ class RunResult:
 
 
 def check_threads(n, path="--threads"):
-    import numba
+    """``n`` threads are possible: 1 to :func:`sphframe.compile.runtime.available_threads` (numba's
+    configured count, at most the pool it launched: ``numba.set_num_threads`` refuses more)."""
+    from .compile.runtime import available_threads
 
-    if n is not None and not 1 <= n <= numba.config.NUMBA_NUM_THREADS:
-        raise ScenarioError(f"threads must be between 1 and {numba.config.NUMBA_NUM_THREADS} (the cores numba sees), "
-                            f"got {n}", path=path)
+    most = available_threads()
+    if n is not None and not 1 <= n <= most:
+        raise ScenarioError(f"threads must be between 1 and {most} (the cores numba sees), got {n}", path=path)
 
 
 def set_threads(n, path="--threads"):

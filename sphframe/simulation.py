@@ -472,7 +472,9 @@ class Simulation:
             self._order_builds = None
 
     def evaluate(self) -> None:
-        """Compute every rate and derived field from the current state."""
+        """Compute every rate and derived field from the current state, on numba's current thread count
+        (inside :meth:`run` that is :meth:`threads`; from the API wrap the call in :meth:`on_threads` to
+        evaluate with the loop variant a run calls)."""
         f = self.fields
         x = f["x"]
         lists = {}
@@ -683,7 +685,7 @@ class Simulation:
         count (:meth:`threads`, as in :meth:`run`): so that a first evaluation outside the time loop (a
         restart, ``validate --compile``, an MPI run's full set, the API) calls the loop variant the run
         calls and does not compile another one."""
-        with self._on_threads():
+        with self.on_threads():
             self.evaluate()
             self._init_speed_limit()
             self.integrator.start(self)
@@ -702,9 +704,10 @@ class Simulation:
         return max(1, min(int(t), most))
 
     @contextlib.contextmanager
-    def _on_threads(self):
+    def on_threads(self):
         """numba on :meth:`threads` threads within the block (the previous count restored after), and the
-        count pinned for the loops' choice of variant (:func:`sphframe.compile.runtime.pinned`)."""
+        count pinned for the loops' choice of variant (:func:`sphframe.compile.runtime.pinned`).  :meth:`run`
+        and :meth:`initialise` use it; so can a caller of :meth:`evaluate` (``with sim.on_threads():``)."""
         import numba
 
         t = self.threads()
@@ -718,7 +721,7 @@ class Simulation:
 
     def run(self, end_time=None, max_steps=None, writer=None, progress=None) -> RunStats:
         """Advance to ``end_time`` (or ``max_steps`` more steps), writing frames to ``writer``."""
-        with self._on_threads():
+        with self.on_threads():
             try:
                 return self._run(end_time, max_steps, writer, progress)
             finally:

@@ -41,6 +41,26 @@ def pytest_configure(config):
         warnings.warn(f"sphframe test warm-up failed ({r.returncode}): {r.stderr[-2000:]}")
 
 
+@pytest.fixture(autouse=True)
+def _one_numba_thread_unless_asked():
+    """Every test starts with numba on one thread; the previous count is restored after it.
+
+    A run still picks its own count (``Simulation.threads()``: all of numba's pool from 4 000 particles,
+    ``run.threads`` where given), so large scenes run threaded as they do for a user.  What this changes
+    is code that runs on *numba's current* count: the test harness (``evaluate_op`` with ``form=None``)
+    and a direct ``Simulation.evaluate()``.  On several threads those compile the threaded symmetric
+    variant ``_loop_k_symb`` of every loop they meet, which costs about 4 s of CPU more per loop than the
+    serial one (measured: 5.2 against 0.6 s for ``pressure_gradient``, cold caches); the contract tests
+    meet a hundred loops.  The threaded variants are tested on their own, against the serial form
+    (``tests/unit/test_threaded_symmetric.py``, ``test_symmetric_pairs.py``, ``form=`` given)."""
+    import numba
+
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
 @pytest.fixture
 def tg_small(tmp_path):
     """A small, fast Taylor-Green scenario file (20 x 20 particles)."""

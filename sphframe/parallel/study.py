@@ -76,7 +76,7 @@ def run_case_mpi(spec: dict) -> dict:
                 raise RuntimeError(f"mpiexec -n {ranks} sphframe run exited {p.returncode}: {tail}")
             sim = build_simulation(scenario, data, source=spec.get("source"))
             restore(sim, path)  # the last frame: the finished state
-            with sim._on_threads():  # on the run's thread count: the loop variant the in-process run calls
+            with sim.on_threads():  # on the run's thread count: the loop variant the in-process run calls
                 sim.evaluate()  # rates and derived fields of that state, as after the in-process run
             with netCDF4.Dataset(path) as ds:
                 a = {k: ds.getncattr(k) for k in ds.ncattrs() if k.startswith("run_")}

@@ -279,6 +279,23 @@ def test_scenario_threads_out_of_range(tmp_path, run_output):
     assert not out.exists()
 
 
+def test_threads_bounded_by_the_launched_pool(monkeypatch):
+    """``--threads`` is checked against the pool numba launched, not only its config: the config can
+    say more than the pool after ``NUMBA_NUM_THREADS`` changed in the environment (numba re-reads it at
+    every compile), and ``numba.set_num_threads`` would then raise a raw ValueError."""
+    import numba
+    from numba.np.ufunc import parallel
+
+    from sphframe.errors import ScenarioError
+    from sphframe.runner import check_threads
+
+    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 2)
+    monkeypatch.setattr(parallel, "NUM_THREADS", 1)
+    check_threads(1)
+    with pytest.raises(ScenarioError, match="between 1 and 1 .*got 2"):
+        check_threads(2)
+
+
 def test_negative_max_steps(tmp_path):
     out = tmp_path / "OUT.nc"
     res = invoke("run", TG, "-o", out, "-q", "--max-steps", -1)
