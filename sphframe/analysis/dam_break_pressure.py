@@ -93,16 +93,15 @@ class PressureProbe:
 
     def __init__(self, sim, position=(1.61, 0.015)):
         self.position = [float(c) for c in position]
-        self.fluid = np.zeros(sim.n, bool)
-        for _, off, m in sim.groups[:len(sim.scenario.particles)]:
-            self.fluid[off:off + m] = True
         self.t: list[float] = []
         self.p: list[float] = []
 
     def __call__(self, sim, *args) -> None:
         from ..probes import sampling
 
-        f, fl = sim.fields, self.fluid
+        from .dam_break import _fluid_rows
+
+        f, fl = sim.fields, _fluid_rows(sim)  # in the current storage order (rows may be reordered in a run)
         r = sampling.interpolate([self.position], f["x"][fl], f["m"][fl], f["rho"][fl], f["p"][fl], sim.kernel)
         self.t.append(float(sim.time))
         self.p.append(float(r[0]))

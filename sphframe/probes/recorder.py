@@ -130,7 +130,8 @@ class ProbeRecorder:
     def measure(self, sim) -> dict:
         """Every gauge's quantities in the simulation's current state: ``{variable name: value}``."""
         f = sim.fields
-        fl = self._fluid
+        ids = getattr(sim, "_ids", None)  # inside a run with run.reorder: cells, row k holds particle ids[k]
+        fl = self._fluid if ids is None else self._fluid[ids]
         x, m = f["x"], f["m"]
         rho = f["rho"] if "rho" in f else np.ones(sim.n)
         mi = sim.minimum_image if np.any(sim.periodic_mask) else None
