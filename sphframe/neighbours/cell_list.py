@@ -57,8 +57,9 @@ Algorithm
    The first pass only counts, a prefix sum gives ``start``, the second pass collects each
    ``i``'s neighbours in a scratch buffer (branch-free stores), sorts them and writes them to
    ``i``'s own slice of ``idx`` (no write conflicts, no atomics).  Below
-   ``PARALLEL_MIN_PARTICLES`` particles, and whenever numba runs on one thread, a single serial
-   pass does both (``idx`` grows as it is filled; identical lists).  Total cost is
+   ``PARALLEL_MIN_PARTICLES`` particles, and whenever the run is on one thread
+   (:func:`sphframe.compile.runtime.threads`), a single serial pass does both (``idx`` grows as it
+   is filled; identical lists).  Full and half lists take the same passes.  Total cost is
    O(N) for a bounded number of particles per cell.
 
 References
@@ -72,12 +73,12 @@ References
 """
 from __future__ import annotations
 
-import numba
 import numpy as np
 from numba import njit, prange, types
 from numba.extending import overload
 
 from sphframe.compile.flags import JIT, PARALLEL
+from sphframe.compile.runtime import threads as _threads
 
 __all__ = ["build_neighbour_list", "pair_count"]
 
@@ -375,12 +376,15 @@ def _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, uk
     half = (0.5 * bx[0] if pr[0] else np.inf, 0.5 * bx[1] if pr[1] else np.inf,
             0.5 * bx[2] if pr[2] else np.inf)
     na, a0, a1, a2, a3, a4 = _axis_cells(coords[i, 0], n[0], pr[0], ext[i, 0])
-    nb, b0, b1, b2, b3, b4 = nc, c0, c1, c2, c3, c4 = 1, 0, 0, 0, 0, 0
+    # np.int64(0), not 0: a literal 0 would type the callees (_pick, and through cnt the scans) for
+    # Literal[int](0) besides int64, a second compilation of each on a cold start
+    zero = np.int64(0)
+    nb, b0, b1, b2, b3, b4 = nc, c0, c1, c2, c3, c4 = 1, zero, zero, zero, zero, zero
     if dim > 1:
         nb, b0, b1, b2, b3, b4 = _axis_cells(coords[i, 1], n[1], pr[1], ext[i, 1])
     if dim > 2:
         nc, c0, c1, c2, c3, c4 = _axis_cells(coords[i, 2], n[2], pr[2], ext[i, 2])
-    cnt = 0
+    cnt = zero
     for qc in range(nc):
         cc = _pick(qc, c0, c1, c2, c3, c4)
         for qb in range(nb):
@@ -404,26 +408,29 @@ def _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, uk
 
 @njit(**PARALLEL)
 def _count_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
-                order, cbox):
-    """First pass: the number of neighbours of every particle."""
+                order, cbox, half=False):
+    """First pass: the number of neighbours of every particle (``half``: of the ``j > i`` only)."""
     counts = np.empty(x.shape[0], np.int64)
     dummy = np.empty(0, np.int64)
     for i in prange(x.shape[0]):
-        # minus i itself: always a candidate (r2 == 0) of its own cell, visited exactly once
+        # a full row minus i itself: always a candidate (r2 == 0) of its own cell, visited exactly
+        # once; a half row (j >= i + 1) never holds i
+        jmin = i + 1 if half else 0
         counts[i] = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start,
-                           skeys, ukeys, order, cbox, False, dummy, 0) - 1
+                           skeys, ukeys, order, cbox, False, dummy, jmin) - (0 if half else 1)
     return counts
 
 
 @njit(**JIT)
 def _count_serial(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys,
-                  ukeys, order, cbox):
+                  ukeys, order, cbox, half=False):
     """:func:`_count_pass` without threads (small N: no thread start-up and barrier)."""
     counts = np.empty(x.shape[0], np.int64)
     dummy = np.empty(0, np.int64)
     for i in range(x.shape[0]):
+        jmin = i + 1 if half else 0
         counts[i] = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start,
-                           skeys, ukeys, order, cbox, False, dummy, 0) - 1
+                           skeys, ukeys, order, cbox, False, dummy, jmin) - (0 if half else 1)
     return counts
 
 
@@ -512,11 +519,12 @@ def _prefix_sum(counts):
 
 @njit(**JIT)
 def _fill_range(i0, i1, buf, start, idx, x, xs, coords, ext, n, per, box, cut2,
-                dtag, cell_start, skeys, ukeys, order, cbox):
-    """Fill the slices of particles ``i0 .. i1 - 1``: collect in ``buf``, sort, drop i."""
+                dtag, cell_start, skeys, ukeys, order, cbox, half):
+    """Fill the slices of particles ``i0 .. i1 - 1``: collect in ``buf``, sort, drop i
+    (``half``: only the ``j > i``, as :func:`_one_pass`)."""
     for i in range(i0, i1):
         m = _visit(i, x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys,
-                   ukeys, order, cbox, True, buf, 0)
+                   ukeys, order, cbox, True, buf, i + 1 if half else 0)
         _sort_small(buf, m)
         w = start[i]
         for q in range(m):
@@ -527,7 +535,7 @@ def _fill_range(i0, i1, buf, start, idx, x, xs, coords, ext, n, per, box, cut2,
 
 @njit(**PARALLEL)
 def _fill_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
-               order, cbox, counts):
+               order, cbox, counts, half=False):
     """Prefix sum of the counts, then second pass: every i fills (and sorts) its own slice.
 
     The prange runs over blocks of ``_FILL_BLOCK`` particles, one scratch buffer per block.
@@ -538,17 +546,17 @@ def _fill_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, u
     for b in prange(nblock):
         buf = np.empty(nbuf, np.int64)
         _fill_range(b * _FILL_BLOCK, min(npart, (b + 1) * _FILL_BLOCK), buf, start, idx, x, xs,
-                    coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys, order, cbox)
+                    coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys, order, cbox, half)
     return start, idx
 
 
 @njit(**JIT)
 def _fill_serial(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, ukeys,
-                 order, cbox, counts):
+                 order, cbox, counts, half=False):
     """:func:`_fill_pass` without threads."""
     start, idx, nbuf = _prefix_sum(counts)
     _fill_range(0, x.shape[0], np.empty(nbuf, np.int64), start, idx, x, xs, coords, ext, n, per,
-                box, cut2, dtag, cell_start, skeys, ukeys, order, cbox)
+                box, cut2, dtag, cell_start, skeys, ukeys, order, cbox, half)
     return start, idx
 
 
@@ -577,8 +585,9 @@ def _one_pass(x, xs, coords, ext, n, per, box, cut2, dtag, cell_start, skeys, uk
     nsamp = max(1, min(1024, npart // 16))
     tot = 0
     for s in range(nsamp):
+        # (True and np.int64(0), not False and 0: the literals would compile _visit a second time)
         tot += _visit((s * npart) // nsamp, x, xs, coords, ext, n, per, box, cut2, dtag,
-                      cell_start, skeys, ukeys, order, cbox, True, buf, 0) - 1  # (True: one compile of _visit)
+                      cell_start, skeys, ukeys, order, cbox, True, buf, np.int64(0)) - 1
     if half:
         tot //= 2
     idx = np.empty(max(64, int(1.04 * tot / nsamp * npart) + 2 * nbuf), INDEX_DTYPE)
@@ -851,7 +860,8 @@ def build_neighbour_list(x, cutoff, lo, hi, periodic, *, method="auto", half=Fal
     half : bool, keyword only
         Only the neighbours ``j > i`` of every ``i`` (each pair once, as the symmetric pair loops
         use it): row ``i`` of the half list is the part ``j > i`` of row ``i`` of the full list.
-        Built in one serial pass whatever the number of threads.
+        Built like the full list: the two threaded passes on several threads, one serial pass on
+        one (identical lists).
     method : {"auto", "dense", "sorted"}, keyword only
         Cell lookup: "auto" uses the dense grid while it has at most ``4 N + 64`` cells and the
         sorted-key search otherwise; the other two force one of them (for tests/benchmarks).
@@ -897,15 +907,14 @@ def build_neighbour_list(x, cutoff, lo, hi, periodic, *, method="auto", half=Fal
     if status == _TOO_MANY_CELLS:
         raise ValueError(f"method='dense' would need more than {_DENSE_FORCED_MAX:.0f} cells "
                          "for these particles; use method='auto'")
-    if half:
-        return _one_pass(x, *lookup, True)
-    if x.shape[0] >= PARALLEL_MIN_PARTICLES and not (ONE_PASS_ON_ONE_THREAD and numba.get_num_threads() == 1):
-        counts = _count_pass(x, *lookup)
-        return _fill_pass(x, *lookup, counts)
+    half = bool(half)
+    if x.shape[0] >= PARALLEL_MIN_PARTICLES and not (ONE_PASS_ON_ONE_THREAD and _threads() == 1):
+        counts = _count_pass(x, *lookup, half)
+        return _fill_pass(x, *lookup, counts, half)
     if ONE_PASS_ON_ONE_THREAD:
-        return _one_pass(x, *lookup, False)
-    counts = _count_serial(x, *lookup)
-    return _fill_serial(x, *lookup, counts)
+        return _one_pass(x, *lookup, half)
+    counts = _count_serial(x, *lookup, half)
+    return _fill_serial(x, *lookup, counts, half)
 
 
 def pair_count(start) -> int:

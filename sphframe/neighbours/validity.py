@@ -35,9 +35,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from sphframe.compile.flags import JIT
+from sphframe.compile.flags import JIT, PARALLEL
+from sphframe.compile.runtime import threads as _threads
 
 __all__ = ["list_still_valid"]
 
@@ -108,24 +109,16 @@ def _flush(lo, hi, cid, l0, l1, l2, h0, h1, h2):
 
 
 @njit(**JIT)
-def _displacement_ranges(x, x0, box, periodic, nc, side, org):
-    """Per cell of ``x0`` (:func:`_cell_id`) and axis, the smallest and largest displacement
-    component, and the largest squared displacement: ``(lo, hi, d2max)``, ``lo, hi`` arrays
-    ``(cells, dim)``, ``inf, -inf`` in an empty cell.  Consecutive particles of one cell (the common
+def _ranges_rows(x, x0, box, periodic, nc, org, inv, i0, i1, lo, hi):
+    """The particles ``i0 .. i1 - 1`` into the ranges ``lo, hi`` (:func:`_displacement_ranges`);
+    returns their largest squared displacement.  Consecutive particles of one cell (the common
     case) are gathered in registers and stored once."""
-    n, dim = x.shape
-    inv = np.empty(dim)
-    ncell = 1
-    for k in range(dim):
-        inv[k] = 1.0 / side[k]
-        ncell *= nc[k]
-    lo = np.full((ncell, dim), np.inf)
-    hi = np.full((ncell, dim), -np.inf)
+    dim = x.shape[1]
     cur = -1
     l0 = l1 = l2 = np.inf
     h0 = h1 = h2 = -np.inf
     d2max = 0.0
-    for i in range(n):
+    for i in range(i0, i1):
         cid = _cell_id(x0, i, nc, org, inv, periodic)
         if cid != cur:
             if cur >= 0:
@@ -151,6 +144,58 @@ def _displacement_ranges(x, x0, box, periodic, nc, side, org):
         d2max = max(d2max, s)
     if cur >= 0:
         _flush(lo, hi, cur, l0, l1, l2, h0, h1, h2)
+    return d2max
+
+
+@njit(**JIT)
+def _displacement_ranges(x, x0, box, periodic, nc, side, org):
+    """Per cell of ``x0`` (:func:`_cell_id`) and axis, the smallest and largest displacement
+    component, and the largest squared displacement: ``(lo, hi, d2max)``, ``lo, hi`` arrays
+    ``(cells, dim)``, ``inf, -inf`` in an empty cell."""
+    n, dim = x.shape
+    inv = np.empty(dim)
+    ncell = 1
+    for k in range(dim):
+        inv[k] = 1.0 / side[k]
+        ncell *= nc[k]
+    lo = np.full((ncell, dim), np.inf)
+    hi = np.full((ncell, dim), -np.inf)
+    d2max = _ranges_rows(x, x0, box, periodic, nc, org, inv, 0, n, lo, hi)
+    return lo, hi, d2max
+
+
+@njit(**PARALLEL)
+def _displacement_ranges_par(x, x0, box, periodic, nc, side, org, nchunk):
+    """:func:`_displacement_ranges` on threads: ``nchunk`` contiguous ranges of particles, each
+    into its own copy of the cells' ranges, then the copies merged cell by cell.  Minima and
+    maxima are exact whatever the order, so the ranges and ``d2max`` are the serial ones (up to
+    the sign of a zero range end, which the bound's differences and squares do not see)."""
+    n, dim = x.shape
+    inv = np.empty(dim)
+    ncell = 1
+    for k in range(dim):
+        inv[k] = 1.0 / side[k]
+        ncell *= nc[k]
+    lo_t = np.full((nchunk, ncell, dim), np.inf)
+    hi_t = np.full((nchunk, ncell, dim), -np.inf)
+    d2_t = np.zeros(nchunk)
+    for t in prange(nchunk):
+        d2_t[t] = _ranges_rows(x, x0, box, periodic, nc, org, inv, (t * n) // nchunk,
+                               ((t + 1) * n) // nchunk, lo_t[t], hi_t[t])
+    lo = np.empty((ncell, dim))
+    hi = np.empty((ncell, dim))
+    for c in prange(ncell):
+        for k in range(dim):
+            a = lo_t[0, c, k]
+            b = hi_t[0, c, k]
+            for t in range(1, nchunk):
+                a = min(a, lo_t[t, c, k])
+                b = max(b, hi_t[t, c, k])
+            lo[c, k] = a
+            hi[c, k] = b
+    d2max = 0.0
+    for t in range(nchunk):
+        d2max = max(d2max, d2_t[t])
     return lo, hi, d2max
 
 
@@ -220,12 +265,41 @@ def _still_valid(x, x0, box, periodic, cutoff, radius, dmax):
     return worst * (1.0 + MARGIN) + MARGIN * radius < radius - cutoff  # (b)
 
 
+def _still_valid_threaded(x, x0, box, periodic, cutoff, radius, dmax, nthreads):
+    """:func:`_still_valid` with the pass over the particles on threads
+    (:func:`_displacement_ranges_par`; called from Python, as numba cannot safely cache a serial
+    function that calls a parallel one, numba issue #8578): the same tests on the same values."""
+    a = radius * SIDE_FACTOR
+    reach = a * (1.0 - MARGIN)
+    if dmax >= 0.0 and not 2.0 * dmax * (1.0 + MARGIN) < reach - cutoff:  # (a), dmax known
+        return False
+    nc, side, org, total = _grid(x0, a, box, periodic)
+    if not total <= CELLS_PER_PARTICLE * x.shape[0] + CELLS_EXTRA:
+        return False
+    lo, hi, d2max = _displacement_ranges_par(x, x0, box, periodic, nc, side, org, nthreads)
+    if not 2.0 * math.sqrt(d2max) * (1.0 + MARGIN) < reach - cutoff:  # (a)
+        return False
+    worst = math.sqrt(_pairs_bound(lo, hi, nc, periodic))
+    return worst * (1.0 + MARGIN) + MARGIN * radius < radius - cutoff  # (b)
+
+
+#: below this many particles the test runs on one thread whatever the run's thread count
+PARALLEL_MIN_PARTICLES = 8192
+
+
 def list_still_valid(x, x0, box, periodic, cutoff, radius, dmax=None) -> bool:
     """Whether a list of radius ``radius`` built at ``x0`` still holds every pair closer than
     ``cutoff`` at ``x`` (module docstring); ``dmax``: the largest displacement ``max_i |x_i - x0_i|``
     (minimum image) where the caller knows it (it saves the pass over the particles when (a) fails
     already), else None.  ``box``: the periodic lengths (1 elsewhere),
-    ``periodic``: bool per axis.  False when it cannot tell (then rebuild)."""
+    ``periodic``: bool per axis.  False when it cannot tell (then rebuild).  On a run of several
+    threads (:func:`sphframe.compile.runtime.threads`) and from :data:`PARALLEL_MIN_PARTICLES`
+    particles on, the pass over the particles runs on them (the same answer)."""
     if x.shape[0] == 0 or x.shape != x0.shape:
         return False
-    return bool(_still_valid(x, x0, box, periodic, float(cutoff), float(radius), -1.0 if dmax is None else float(dmax)))
+    d = -1.0 if dmax is None else float(dmax)
+    if x.shape[0] >= PARALLEL_MIN_PARTICLES:
+        t = _threads()
+        if t > 1:
+            return bool(_still_valid_threaded(x, x0, box, periodic, float(cutoff), float(radius), d, t))
+    return bool(_still_valid(x, x0, box, periodic, float(cutoff), float(radius), d))

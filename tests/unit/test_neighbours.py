@@ -12,8 +12,8 @@ from sphframe.neighbours.cell_list import build_neighbour_list, pair_count
 METHODS = ("auto", "dense", "sorted")
 
 
-def brute_force(x, cutoff, lo, hi, periodic):
-    """Reference: same distance formula as the cell list, all N^2 pairs."""
+def brute_force(x, cutoff, lo, hi, periodic, half=False):
+    """Reference: same distance formula as the cell list, all N^2 pairs (``half``: only j > i)."""
     x = np.asarray(x, dtype=np.float64)
     n, dim = x.shape
     r2 = np.zeros((n, n))
@@ -26,28 +26,32 @@ def brute_force(x, cutoff, lo, hi, periodic):
             r2 = r2 + d * d
     mask = r2 < cutoff * cutoff
     np.fill_diagonal(mask, False)
+    if half:
+        mask &= np.arange(n)[None, :] > np.arange(n)[:, None]
     start = np.zeros(n + 1, np.int64)
     np.cumsum(mask.sum(axis=1), out=start[1:])
     idx = np.nonzero(mask)[1].astype(np.int64)  # row-major: ascending j within every row i
     return start, idx
 
 
-def check(x, cutoff, lo, hi, periodic, methods=METHODS):
-    """Every method equals the brute force exactly; returns the (start, idx) of "auto"."""
+def check(x, cutoff, lo, hi, periodic, methods=METHODS, halves=(False,)):
+    """Every method equals the brute force exactly (full lists, and half ones where ``halves``
+    has True); returns the (start, idx) of "auto"."""
     x = np.asarray(x, dtype=np.float64)
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
     periodic = np.asarray(periodic, dtype=bool)
-    ref_start, ref_idx = brute_force(x, cutoff, lo, hi, periodic)
     out = None
-    for method in methods:
-        start, idx = build_neighbour_list(x, cutoff, lo, hi, periodic, method=method)
-        assert start.dtype == np.int64 and idx.dtype == np.int32, method
-        assert start.shape == (x.shape[0] + 1,), method
-        np.testing.assert_array_equal(start, ref_start, err_msg=method)
-        np.testing.assert_array_equal(idx, ref_idx, err_msg=method)
-        if out is None:
-            out = (start, idx)
+    for half in halves:
+        ref_start, ref_idx = brute_force(x, cutoff, lo, hi, periodic, half)
+        for method in methods:
+            start, idx = build_neighbour_list(x, cutoff, lo, hi, periodic, method=method, half=half)
+            assert start.dtype == np.int64 and idx.dtype == np.int32, method
+            assert start.shape == (x.shape[0] + 1,), method
+            np.testing.assert_array_equal(start, ref_start, err_msg=f"{method} half={half}")
+            np.testing.assert_array_equal(idx, ref_idx, err_msg=f"{method} half={half}")
+            if out is None:
+                out = (start, idx)
     return out
 
 
@@ -351,13 +355,14 @@ def test_threaded_passes_match_brute_force(dim, threaded):
     rng = np.random.default_rng(101 + dim)
     lo, hi = LO3[:dim], HI3[:dim]
     x = lo + (hi - lo) * rng.random((600, dim))  # > _FILL_BLOCK: several blocks
+    both = (False, True)  # full and half lists: the same passes (half: j > i only)
     for periodic in masks(dim):
-        check(x, 0.13, lo, hi, periodic)
+        check(x, 0.13, lo, hi, periodic, halves=both)
     check(lattice([8] * dim, 0.125, np.zeros(dim)), 0.25, np.zeros(dim), np.ones(dim),
-          np.ones(dim, bool))
-    check(np.full((1, dim), 0.5), 0.1, np.zeros(dim), np.ones(dim), np.ones(dim, bool))
+          np.ones(dim, bool), halves=both)
+    check(np.full((1, dim), 0.5), 0.1, np.zeros(dim), np.ones(dim), np.ones(dim, bool), halves=both)
     x[:5] = 1e9 * rng.random((5, dim))  # sorted-key path
-    check(x, 0.13, lo, hi, np.zeros(dim, bool), methods=("auto", "sorted"))
+    check(x, 0.13, lo, hi, np.zeros(dim, bool), methods=("auto", "sorted"), halves=both)
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
@@ -366,14 +371,13 @@ def test_one_pass_equals_two_passes(dim, monkeypatch):
     lo, hi = LO3[:dim], HI3[:dim]
     x = lo + (hi - lo) * rng.random((700, dim))
     x[:3] = lo + 1e-3 * rng.random((3, dim))  # a crowded corner: the scratch bound and idx growth
-    for periodic in masks(dim):
-        for method in ("dense", "sorted"):
-            a = build_neighbour_list(x, 0.13, lo, hi, periodic, method=method)
-            monkeypatch.setattr(cell_list, "ONE_PASS_ON_ONE_THREAD", False)
-            b = build_neighbour_list(x, 0.13, lo, hi, periodic, method=method)
-            monkeypatch.setattr(cell_list, "ONE_PASS_ON_ONE_THREAD", True)
-            np.testing.assert_array_equal(a[0], b[0])
-            np.testing.assert_array_equal(a[1], b[1])
+    for periodic, method, half in itertools.product(masks(dim), ("dense", "sorted"), (False, True)):
+        a = build_neighbour_list(x, 0.13, lo, hi, periodic, method=method, half=half)
+        monkeypatch.setattr(cell_list, "ONE_PASS_ON_ONE_THREAD", False)
+        b = build_neighbour_list(x, 0.13, lo, hi, periodic, method=method, half=half)
+        monkeypatch.setattr(cell_list, "ONE_PASS_ON_ONE_THREAD", True)
+        np.testing.assert_array_equal(a[0], b[0])
+        np.testing.assert_array_equal(a[1], b[1])
 
 
 def test_large_cloud_matches_brute_force():
