@@ -9,7 +9,9 @@ field and the number of list builds to ``DIR/taylor_green_NX.npz`` (run it on th
 ``PYTHONPATH`` set to an export of it and this file copied there), ``compare`` runs the same on this code
 and checks every field with ``np.array_equal`` (exit 1 if one differs); it prints both list-build counts.
 The bundled scenes (``trajectory_identity.py``) are too small and too short for the lists to outlive the
-classic reuse rule; this run is where they do.
+classic reuse rule; this run is where they do.  ``--threads 2`` (with ``NUMBA_NUM_THREADS=2``): the same on
+two threads (its threaded loops and list passes; a 2-thread run is deterministic, but not bit-identical to
+a 1-thread one: compare it with a 2-thread recording).
 """
 from __future__ import annotations
 
@@ -28,14 +30,15 @@ def main(argv=None):
     ap.add_argument("dir")
     ap.add_argument("--nx", type=int, default=200)
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--threads", type=int, default=1, help="run.threads (give numba the pool: NUMBA_NUM_THREADS)")
     a = ap.parse_args(argv)
     from step_parts import build
 
-    sim = build(a.nx)  # (3 warm-up steps)
+    sim = build(a.nx, [f"run.threads={a.threads}"] if a.threads != 1 else [])  # (3 warm-up steps)
     b0 = sim.list_builds
     sim.run(max_steps=a.steps)
     fields = {k: np.array(v) for k, v in sim.fields.items()}
-    path = os.path.join(a.dir, f"taylor_green_{a.nx}.npz")
+    path = os.path.join(a.dir, f"taylor_green_{a.nx}" + (f"_{a.threads}t" if a.threads != 1 else "") + ".npz")
     builds = sim.list_builds - b0
     if a.mode == "record":
         os.makedirs(a.dir, exist_ok=True)

@@ -48,12 +48,18 @@ def build(nx, threads, extra=()):
     return sim
 
 
-def _best(fn, reps):
-    best = float("inf")
+_CPU = {}  # part -> the minimum CPU time (process_time: every thread's) of the last parts() call
+
+
+def _best(fn, reps, name=None):
+    best = cpu = float("inf")
     for _ in range(reps):
-        c0 = time.perf_counter()
+        c0, p0 = time.perf_counter(), time.process_time()
         fn()
         best = min(best, time.perf_counter() - c0)
+        cpu = min(cpu, time.process_time() - p0)
+    if name:
+        _CPU[name] = cpu
     return best
 
 
@@ -66,10 +72,23 @@ def parts(sim, steps, reps):
 
     out = {}
     b0 = sim.list_builds
-    c0 = time.perf_counter()
-    sim.run(max_steps=steps)
-    out["step"] = (time.perf_counter() - c0) / steps
+    calls = [0]
+    test = S.list_still_valid
+
+    def counted(*a, **k):
+        calls[0] += 1
+        return test(*a, **k)
+
+    S.list_still_valid = counted  # the relative test's calls, counted
+    try:
+        c0, p0 = time.perf_counter(), time.process_time()
+        sim.run(max_steps=steps)
+        out["step"] = (time.perf_counter() - c0) / steps
+        out["step_cpu"] = (time.process_time() - p0) / steps
+    finally:
+        S.list_still_valid = test
     out["builds_per_step"] = (sim.list_builds - b0) / steps
+    out["tests_per_step"] = calls[0] / steps
     f = sim.fields
     x = f["x"]
     with sim._on_threads():
@@ -78,38 +97,42 @@ def parts(sim, steps, reps):
             half = sim.half_list(lp)
             start, idx = sim.neighbours(lp.cutoff, half) if lp.is_pair else sim._empty_list()
             args = [f[n] for n in lp.field_names]
-            out[f"loop_{k}"] = _best(lambda: lp.function(x, sim._box, start, idx, *args, *lp.const_args), reps)
+            out[f"loop_{k}"] = _best(lambda: lp.function(x, sim._box, start, idx, *args, *lp.const_args), reps,
+                                      f"loop_{k}")
             if lp.is_pair:
                 npair += 1
                 c = sim._lists[("half", lp.cutoff) if half else lp.cutoff]
                 r = c.radius
                 out["build"] = _best(lambda: CL.build_neighbour_list(x, r, sim._lo, sim._hi, sim._pmask,
-                                                                     half=half), max(2, reps // 2))
-                out["build_setup"] = _best(lambda: CL._setup(x, r, sim._lo, sim._hi, sim._pmask, 0), reps)
-                out["displacement"] = _best(lambda: S._max_displacement(x, c.x0, sim._box, sim._pmask), reps)
-                out["validity"] = _best(lambda: list_still_valid(x, c.x0, sim._box, sim._pmask, lp.cutoff, r), reps)
+                                                                     half=half), max(2, reps // 2), "build")
+                out["build_setup"] = _best(lambda: CL._setup(x, r, sim._lo, sim._hi, sim._pmask, 0), reps,
+                                         "build_setup")
+                out["displacement"] = _best(lambda: S._max_displacement(x, c.x0, sim._box, sim._pmask), reps,
+                                          "displacement")
+                out["validity"] = _best(lambda: list_still_valid(x, c.x0, sim._box, sim._pmask, lp.cutoff, r), reps,
+                                      "validity")
         out["build_passes"] = out["build"] - out["build_setup"]
-        out["wrap"] = _best(sim.after_drift, reps)
-        out["guard"] = _best(sim.check_finite, reps)
+        out["wrap"] = _best(sim.after_drift, reps, "wrap")
+        out["guard"] = _best(sim.check_finite, reps, "guard")
         backup = {k: f[k].copy() for k in sim._saved_fields(None)}
 
         def copy_backup():
             for k, a in backup.items():
                 np.copyto(a, f[k])
 
-        out["backup"] = _best(copy_backup, reps)
+        out["backup"] = _best(copy_backup, reps, "backup")
         saved = {k: a.copy() for k, a in f.items()}
         ev, ad = sim.evaluate, sim.after_drift
         sim.evaluate = sim.after_drift = lambda: None
         try:
-            out["integrator"] = _best(lambda: sim.integrator.step(sim, 0.0), reps)
+            out["integrator"] = _best(lambda: sim.integrator.step(sim, 0.0), reps, "integrator")
         finally:
             sim.evaluate, sim.after_drift = ev, ad
             for k, a in saved.items():
                 np.copyto(f[k], a)
-    # the relative test runs at every step once the classic rule has failed (the list's x0 is old)
-    cached = [c for c in sim._lists.values()]
-    out["tests_per_step"] = float(sum(bool(getattr(c, "beyond_classic", False)) for c in cached))
+    out["cpu"] = dict(_CPU)
+    out["cpu"]["loops"] = sum(v for k, v in _CPU.items() if k.startswith("loop_"))
+    out["cpu"]["build_passes"] = _CPU["build"] - _CPU["build_setup"]
     loops = sum(v for k, v in out.items() if k.startswith("loop_"))
     known = loops + out["build"] * out["builds_per_step"] + out["validity"] * out["tests_per_step"]
     known += out["displacement"] * npair + out["wrap"] + out["guard"] + out["backup"] + out["integrator"]
@@ -146,26 +169,36 @@ def main(argv=None):
     result = {"loads": loads, "numba_threads": os.environ.get("NUMBA_NUM_THREADS"), "runs": {}}
     for nx in a.sizes:
         n = nx * nx
-        print(f"N = {n}  (wall ms; min of {a.rounds} rounds, step also median; load {'; '.join(loads)})")
+        print(f"N = {n}  (ms; min of {a.rounds} rounds, the step also median; counts per step: mean; "
+              f"load {'; '.join(loads)})")
         best = {}
         for t in a.threads:
             rs = raw[(nx, t)]
-            best[t] = {k: min(r[k] for r in rs) for k in ORDER}
-            best[t]["step_median"] = statistics.median(r["step"] for r in rs)
-            result["runs"][f"{nx}_{t}"] = {"n": n, "threads": t, "raw": rs, "min": best[t]}
-        head = "".join(f"{f'{t} thr':>10s}" for t in a.threads)
-        print(f"  {'part':16s}{head}   x (1/last)  share of last step")
+            b = {k: min(r[k] for r in rs) for k in ORDER}
+            for k in ("builds_per_step", "tests_per_step"):
+                b[k] = statistics.mean(r[k] for r in rs)
+            b["step_median"] = statistics.median(r["step"] for r in rs)
+            b["cpu"] = {k: min(r["cpu"][k] for r in rs) for k in rs[0]["cpu"]}
+            b["cpu"]["step"] = min(r["step_cpu"] for r in rs)
+            b["cpu"]["step_median"] = statistics.median(r["step_cpu"] for r in rs)
+            best[t] = b
+            result["runs"][f"{nx}_{t}"] = {"n": n, "threads": t, "raw": rs, "best": b}
+        last = a.threads[-1]
+        head = "".join(f"{f'{t}t wall':>10s}{f'{t}t cpu':>10s}" for t in a.threads)
+        print(f"  {'part':16s}{head}  wall 1t/{last}t  share of the {last}t step (median)")
+        per = {"build": "builds_per_step", "build_setup": "builds_per_step", "build_passes": "builds_per_step",
+               "validity": "tests_per_step"}
         for k in ["step_median"] + ORDER:
             vals = [best[t][k] for t in a.threads]
             if k.endswith("per_step"):
-                print(f"  {k:16s}" + "".join(f"{v:10.4f}" for v in vals))
+                print(f"  {k:16s}" + "".join(f"{v:10.4f}{'':10s}" for v in vals))
                 continue
+            cpus = [best[t]["cpu"].get(k, float("nan")) for t in a.threads]
             sp = vals[0] / vals[-1] if vals[-1] > 0 else float("nan")
-            per = {"build": best[a.threads[-1]]["builds_per_step"], "build_setup": best[a.threads[-1]]["builds_per_step"],
-                   "build_passes": best[a.threads[-1]]["builds_per_step"],
-                   "validity": best[a.threads[-1]]["tests_per_step"]}.get(k, 1.0)
-            share = vals[-1] * per / best[a.threads[-1]]["step_median"]
-            print(f"  {k:16s}" + "".join(f"{v * 1e3:10.3f}" for v in vals) + f"   {sp:8.2f}   {100 * share:6.1f} %")
+            weight = best[last][per[k]] if k in per else 1.0
+            share = vals[-1] * weight / best[last]["step_median"]
+            print(f"  {k:16s}" + "".join(f"{v * 1e3:10.3f}{c * 1e3:10.3f}" for v, c in zip(vals, cpus))
+                  + f"  {sp:8.2f}   {100 * share:6.1f} %")
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / f"{a.name}.json").write_text(json.dumps(result, indent=1))
 

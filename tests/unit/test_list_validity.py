@@ -116,3 +116,28 @@ def test_runs_reusing_lists_are_bit_identical(monkeypatch):
     assert out[True][0] < 0.7 * out[False][0]  # lists were reused beyond the classic rule
     for k, a in out[False][1].items():
         assert np.array_equal(a, out[True][1][k]), k
+
+
+@pytest.mark.parametrize("dim,periodic", [(2, True), (3, False)])
+def test_the_threaded_pass_gives_the_serial_ranges_and_answers(dim, periodic):
+    # the reuse test's pass over the particles in chunks (validity._displacement_ranges_par, the
+    # chunks' ranges merged per cell) against the serial pass: the same ranges and largest
+    # displacement, and the same answer; 1, 2 and 5 chunks (a cell split between chunks), also on a
+    # pool of one thread (the chunks then run one after the other: the merge is what is tested)
+    from sphframe.neighbours import validity as V
+
+    rng = np.random.default_rng(71 + dim)
+    answers = set()
+    for _ in range(12):
+        x0, x, cut, radius, lo, hi, per, box = _case(rng, dim, periodic)
+        nc, side, org, total = V._grid(x0, radius * V.SIDE_FACTOR, box, per)
+        ref = V._displacement_ranges(x, x0, box, per, nc, side, org)
+        want = V._still_valid(x, x0, box, per, cut, radius, -1.0)
+        answers.add(bool(want))
+        for nchunk in (1, 2, 5):
+            got = V._displacement_ranges_par(x, x0, box, per, nc, side, org, nchunk)
+            np.testing.assert_array_equal(got[0], ref[0])
+            np.testing.assert_array_equal(got[1], ref[1])
+            assert got[2] == ref[2]
+            assert V._still_valid_threaded(x, x0, box, per, cut, radius, -1.0, nchunk) == want
+    assert answers == {True, False}  # both answers were exercised
