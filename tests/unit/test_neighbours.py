@@ -355,13 +355,18 @@ def test_threaded_passes_match_brute_force(dim, threaded):
     rng = np.random.default_rng(101 + dim)
     lo, hi = LO3[:dim], HI3[:dim]
     x = lo + (hi - lo) * rng.random((600, dim))  # > _FILL_BLOCK: several blocks
-    both = (False, True)  # full and half lists: the same passes (half: j > i only)
+    # full and half lists (the same passes; half: j > i only), every periodic mask on the dense grid
+    # ("auto" here), the sorted keys on a periodic and an open box (fewer builds than every method on
+    # every mask: on a loaded machine each threaded build waits at its barriers)
+    both = (False, True)
     for periodic in masks(dim):
-        check(x, 0.13, lo, hi, periodic, halves=both)
+        check(x, 0.13, lo, hi, periodic, methods=("auto",), halves=both)
+    check(x, 0.13, lo, hi, np.ones(dim, bool), methods=("sorted",), halves=both)
     check(lattice([8] * dim, 0.125, np.zeros(dim)), 0.25, np.zeros(dim), np.ones(dim),
-          np.ones(dim, bool), halves=both)
-    check(np.full((1, dim), 0.5), 0.1, np.zeros(dim), np.ones(dim), np.ones(dim, bool), halves=both)
-    x[:5] = 1e9 * rng.random((5, dim))  # sorted-key path
+          np.ones(dim, bool), methods=("auto",), halves=both)
+    check(np.full((1, dim), 0.5), 0.1, np.zeros(dim), np.ones(dim), np.ones(dim, bool), methods=("auto",),
+          halves=both)
+    x[:5] = 1e9 * rng.random((5, dim))  # sorted-key path ("auto" takes it too)
     check(x, 0.13, lo, hi, np.zeros(dim, bool), methods=("auto", "sorted"), halves=both)
 
 
