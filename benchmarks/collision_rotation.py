@@ -4,7 +4,8 @@ one or more runs of scenarios/binary_collision.yaml; writes the figure with one 
     python benchmarks/collision_rotation.py docs/figures/binary_collision_rotation.png \
         "U = 0.26 (seed)=coll_U026_bD.nc" "U = 1.04=coll_U104_bD.nc"
 
-Prints, per run: the contact time (groups within the kernel support h = 3), the angles turned by
+Prints, per run: the outcome from the whole trajectory (sphframe.analysis.collision.history_from_run on
+every frame, classify_history with the map's settle time 60) and its events, the contact time (groups within the kernel support h = 3), the angles turned by
 t = 230, in the 230 after contact and before contact, the outcome of the last frame, the rigid-rotation
 periods 2 pi I / |L| of a merged disk (I = M R_m^2 / 2, R_m = sqrt(2) R) and of two touching disks
 (I = 3 M R^2 / 2), the orbital share of the angular momentum and the principal axis minus the
@@ -17,7 +18,7 @@ import numpy as np
 import xarray as xr
 
 from sphframe.analysis import drops
-from sphframe.analysis.collision import classify_collision
+from sphframe.analysis.collision import SETTLE_TIME, classify_collision, history_from_run
 from sphframe.analysis.rotation import angle_between, group_masks, orbital_fraction, plot_rotation, rotation_series
 
 panels = []
@@ -38,6 +39,10 @@ for arg in sys.argv[2:]:
     cls = classify_collision(ds["x"].values[-1], ds["v"].values[-1], m, a, u, link=2.5 * float(ds.attrs.get("particle_spacing", 0.75)))
     print(f"{label}: {path}, t = {t[0]:g}..{t[-1]:g}, L = {L:.5g}, |u_rel| = {np.linalg.norm(u):.3g}, R = {R:.4g}")
     print(f"  rigid-rotation period: merged disk {disk:.4g}, touching pair {pair:.4g}")
+    h = history_from_run(ds).result(SETTLE_TIME)  # every frame, link 2.5 dp, settle time 60 (the map's rules)
+    ev = ", ".join(f"{e['kind']} {e['t']:g}" for e in h["events"]) or "none"
+    print(f"  trajectory (classify_history, frames every {float(t[1] - t[0]):g}, settle {SETTLE_TIME:g}): {h['outcome']}"
+          f" (held {h['held']:.4g} from t = {h['held_since']:.4g}); events: {ev}; bodies in the last frame: {h['n_fragments']}")
     print(f"  contact (gap <= {s['contact_distance']:g}) at t = {tc:.4g}; last frame: {cls['outcome']} "
           f"({cls['n_fragments']} fragment(s))")
     for name, key in (("material line", "line_angle"), ("int L/I", "theta_omega"), ("principal axis", "axis_angle")):
