@@ -65,3 +65,37 @@ def test_scaling_3d_scenario_is_valid(tmp_path):
     plan = _plan(tmp_path, scaling.SCENARIO_3D.format(n=6, h=1 / 6), "box3d.yaml")
     assert plan.n_particles == 6 ** 3 and plan.scenario.domain.dim == 3
     assert plan.loops[-1] == ["term:continuity_density", "term:pressure_gradient", "term:morris_viscosity"]
+
+
+def test_collision_threshold_relabels_from_the_stored_pinch_offs(tmp_path):
+    """benchmarks/collision_threshold.py on three synthetic cells (a coalescence, a stretching pinch-off 50 deg
+    off the axis, a lateral one at 66 deg, offsets built by sphframe's own pair_offset): 60 deg gives back the
+    stored labels, 45 deg makes the 50-deg cell lateral, 75 deg the 66-deg cell stretching."""
+    import math
+    import subprocess
+
+    import numpy as np
+
+    from sphframe.analysis.collision import pair_offset
+
+    def cell(eta, deg):
+        if deg is None:
+            return {"eta": eta, "We": 20.0, "x": 1.0, "outcome": "coalescence", "pinch": None}
+        d = 10.0 * np.array([math.cos(math.radians(deg)), -math.sin(math.radians(deg))])
+        bodies = [{"n": 10, "n_a": 9, "cm": d, "v": np.zeros(2)}, {"n": 10, "n_a": 1, "cm": np.zeros(2), "v": np.zeros(2)}]
+        p = pair_offset(bodies, [1.0, 0.0])
+        return {"eta": eta, "We": 20.0, "x": 1.0, "outcome": p["outcome"],
+                "pinch": {k: p[k] for k in ("separation", "across", "angle", "a_share")}}
+
+    cells = [cell(1.0, None), cell(0.3, 50.0), cell(0.1, 66.0)]
+    assert [c["outcome"] for c in cells] == ["coalescence", "stretching_separation", "lateral_separation"]
+    path = tmp_path / "reclass.json"
+    path.write_text(json.dumps(cells))
+    r = subprocess.run([sys.executable, str(BENCH / "collision_threshold.py"), str(path), "--angles", "45,60,75"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    rows = {line.split("|")[1].strip(): line for line in r.stdout.splitlines() if line.startswith("| ") and "threshold" not in line}
+    assert "eta 0.3, We 20, x 1: stretching -> lateral (pinch-off 50.0 deg)" in rows["45"]
+    assert "none" in rows["60"]
+    assert "eta 0.1, We 20, x 1: lateral -> stretching (pinch-off 66.0 deg)" in rows["75"]
+    assert "eta 0.3" not in rows["75"] and "eta 0.1" not in rows["45"]
