@@ -2,8 +2,9 @@
 # Waals drops (16 x 16 lattice, 256 particles each, D = 14.13, rho_c = 1.834 at t = 150) collide with
 # relative velocity U along x and impact parameter b = x D across it; `sphframe study` varies U (the Weber
 # number We = rho U^2 D / sigma, sigma = 3.27 the model's slab value) and x, and the `collision` metric
-# (sphframe.analysis.collision) classifies the last state: coalescence, reflexive, stretching or lateral
-# separation, with the fragments' offsets along and across the impact axis.  The centres, velocities and
+# (sphframe.analysis.collision.classify_history) classifies the whole trajectory, sampled every 0.5:
+# coalescence, reflexive, stretching or lateral separation (from the pinch-off), no merge, or undetermined
+# while the outcome has not held for the settle time 60; with the fragments' offsets along and across the axis.  The centres, velocities and
 # end time below are those of one case (We = 2, x = 0.5: U = 0.5024, centres sqrt((D + 3)^2 - b^2) apart
 # along x); the study overrides them.  First form the drop (writes drop16.nc):
 #   sphframe run scenarios/drop_formation.yaml -o drop16.nc --set particles.0.initial_condition.n_per_side=16 \
