@@ -1,0 +1,184 @@
+"""Schäfer & Turek (1996) 2D-1: where the force on the cylinder comes from, and a control-volume check.
+
+    python benchmarks/cylinder_channel_2d_budget.py [--set KEY=VALUE ...] [--end T] [--every 10] --log FILE
+
+Runs the scene (``scenarios/cylinder_channel_2d.yaml`` by default) and, at the last evaluation of every
+``--every`` steps, takes the state the pair loop saw (the wall particles' extrapolated p, rho and velocity,
+before ``solid_wall`` resets them) and writes one row to ``FILE``:
+
+* ``cD, cL``: the recorded wall force (``SolidWall.force``, what ``python -m sphframe.analysis.forces`` reports);
+* ``cDp, cLp``: its pressure part, :math:`-\\sum_w\\sum_f m_w m_f (p_w/\\rho_w^2 + p_f/\\rho_f^2)\\nabla_w W_{wf}`;
+* ``cDv, cLv``: its viscous part (Morris et al. 1997, with the ghost velocity 2 v_wall - <v_f>);
+* ``Gx, Gy``: the force of a *uniform* unit pressure by the same sum,
+  :math:`G = -\\sum_w\\sum_f m_w m_f (1/\\rho_w^2 + 1/\\rho_f^2)\\nabla_w W_{wf}` (as a coefficient per unit
+  pressure: 2 G / (rho U^2 D)); zero for a closed body in the continuum, so ``p0 * G`` is what the discrete
+  sum makes of the mean pressure ``p0`` around the body;
+* ``pm``: the kernel-weighted mean pressure of the fluid around the cylinder;
+* ``cDcv, cLcv``: the momentum balance over a rectangle around the cylinder, away from every wall
+  (``--cv x0 x1 y0 y1``, default 0.08 0.34 0.06 0.34), from the fluid alone (independent of the wall model):
+  :math:`F = -\\oint [\\rho u (u\\cdot n) + p n - \\mu(\\nabla u + \\nabla u^T) n]\\,dS`, with u, p, rho and
+  grad u at points dx/2 apart on its edges by a first-order weighted least-squares fit to the fluid particles
+  within the support (steady flow assumed: the window mean of d/dt of the momentum inside is dropped);
+  ``cDcv_f, cDcv_p, cDcv_v``: its momentum-flux, pressure and viscous parts;
+* ``U``: the mean inflow speed through x in [0, 0.1) (``sphframe.analysis.forces.inflow_mean_speed``).
+
+All coefficients with the nominal U = 0.2, D = 0.1, rho = 1.  Statistics over a window:
+``python benchmarks/cylinder_channel_2d_series.py``-like, ``--summary FILE --from 3 --to 4``.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+U0, D0, RHO0 = 0.2, 0.1, 1.0
+COLS = ["t", "cD", "cL", "cDp", "cLp", "cDv", "cLv", "Gx", "Gy", "pm", "cDcv", "cLcv", "cDcv_f", "cDcv_p",
+        "cDcv_v", "U", "wall"]
+
+
+def _coef(F):
+    return 2.0 * np.asarray(F) / (RHO0 * U0**2 * D0)
+
+
+def body_parts(sim, wall, nu, eta=0.1):
+    """Pressure part, viscous part and the uniform-pressure sum G of the force on ``wall``'s particles
+    from the fluid, recomputed from the fields as the pair loop saw them (naive double sum)."""
+    from scipy.spatial import cKDTree
+
+    f = sim.fields
+    w0, w1 = wall.offset, wall.offset + wall.count
+    fl = np.nonzero(~wall._solid)[0]
+    k, h = sim.kernel, sim.kernel.h
+    sup = float(k.support)
+    tree = cKDTree(f["x"][fl])
+    xw = f["x"][w0:w1]
+    Fp, Fv, G, sw, swp = np.zeros(2), np.zeros(2), np.zeros(2), 0.0, 0.0
+    for a, nb in enumerate(tree.query_ball_point(xw, sup)):
+        if not nb:
+            continue
+        j = fl[np.asarray(nb)]
+        i = w0 + a
+        dx = xw[a][None, :] - f["x"][j]
+        r = np.linalg.norm(dx, axis=1)
+        ok = r > 0
+        j, dx, r = j[ok], dx[ok], r[ok]
+        dwr = np.asarray(k.dwdr(r, sim.dim), float) / r
+        mi, mj, ri, rj = f["m"][i], f["m"][j], f["rho"][i], f["rho"][j]
+        P = f["p"][i] / ri**2 + f["p"][j] / rj**2
+        Fp += np.sum((-mi * mj * P * dwr)[:, None] * dx, axis=0)
+        G += np.sum((-mi * mj * (1.0 / ri**2 + 1.0 / rj**2) * dwr)[:, None] * dx, axis=0)
+        fv = mi * mj * nu * (ri + rj) / (ri * rj) * r * r * dwr / (r * r + (eta * h) ** 2)
+        Fv += np.sum(fv[:, None] * (f["v"][i][None, :] - f["v"][j]), axis=0)
+        W = np.asarray(k.w(r, sim.dim), float)
+        sw += W.sum()
+        swp += np.sum(W * f["p"][j])
+    return Fp, Fv, G, swp / max(sw, 1e-300)
+
+
+def _fit(sim, pts, fl, tree):
+    """First-order weighted least squares (weights V_j W) of u, p, rho at ``pts``: values and grad u."""
+    f = sim.fields
+    k, sup = sim.kernel, float(sim.kernel.support)
+    u, p, rho, gu = np.zeros((len(pts), 2)), np.zeros(len(pts)), np.zeros(len(pts)), np.zeros((len(pts), 2, 2))
+    for a, nb in enumerate(tree.query_ball_point(pts, sup)):
+        j = fl[np.asarray(nb)]
+        d = f["x"][j] - pts[a][None, :]
+        r = np.linalg.norm(d, axis=1)
+        wgt = np.asarray(k.w(r, sim.dim), float) * f["m"][j] / f["rho"][j]
+        B = np.column_stack([np.ones(len(j)), d])
+        A = B.T @ (wgt[:, None] * B)
+        rhs = B.T @ (wgt[:, None] * np.column_stack([f["v"][j], f["p"][j], f["rho"][j]]))
+        c = np.linalg.solve(A, rhs)
+        u[a], p[a], rho[a] = c[0, :2], c[0, 2], c[0, 3]
+        gu[a] = c[1:, :2].T  # gu[a][i, j] = d u_i / d x_j
+    return u, p, rho, gu
+
+
+def control_volume(sim, box, nu, ds):
+    """Force on the body inside ``box`` = (x0, x1, y0, y1) from the momentum balance of the fluid in it."""
+    from scipy.spatial import cKDTree
+
+    x0, x1, y0, y1 = box
+    solid = np.zeros(sim.n, bool)
+    for b in sim.boundaries:
+        if b.count:
+            solid[b.offset:b.offset + b.count] = True
+    fl = np.nonzero(~solid)[0]
+    tree = cKDTree(sim.fields["x"][fl])
+    parts = {"f": np.zeros(2), "p": np.zeros(2), "v": np.zeros(2)}
+    for (a, b), n in ((((x0, y0), (x1, y0)), (0.0, -1.0)), (((x1, y0), (x1, y1)), (1.0, 0.0)),
+                      (((x1, y1), (x0, y1)), (0.0, 1.0)), (((x0, y1), (x0, y0)), (-1.0, 0.0))):
+        a, b, n = np.asarray(a), np.asarray(b), np.asarray(n)
+        L = np.linalg.norm(b - a)
+        m = max(2, int(round(L / ds)))
+        s = (np.arange(m) + 0.5) / m  # midpoint rule
+        pts = a[None, :] + s[:, None] * (b - a)[None, :]
+        u, p, rho, gu = _fit(sim, pts, fl, tree)
+        un = u @ n
+        tau = rho[:, None, None] * nu * (gu + np.transpose(gu, (0, 2, 1)))
+        dS = L / m
+        parts["f"] += -np.sum(rho[:, None] * u * un[:, None], axis=0) * dS
+        parts["p"] += -np.sum(p) * n * dS
+        parts["v"] += np.sum(tau @ n, axis=0) * dS
+    return parts
+
+
+def main():
+    from sphframe.analysis.forces import inflow_mean_speed, open_boundary, solid_walls
+    from sphframe.scenario.build import build_from_file
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "cylinder_channel_2d.yaml"))
+    ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--end", type=float, default=4.0)
+    ap.add_argument("--every", type=int, default=10)
+    ap.add_argument("--cv", type=float, nargs=4, default=[0.08, 0.34, 0.06, 0.34])
+    ap.add_argument("--group", default="cylinder")
+    ap.add_argument("--log", required=True)
+    ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
+    a = ap.parse_args()
+    sim = build_from_file(a.scenario, a.set)
+    wall = solid_walls(sim)[a.group]
+    nu = next(float(t.params.nu) for t in sim.terms if t.name == "morris_viscosity")
+    dx = float(wall._dp)
+    rec = {}
+    orig = wall.after_evaluate
+
+    def hooked(s):
+        if rec.get("want"):
+            rec["parts"] = body_parts(s, wall, nu)
+            rec["want"] = False
+        orig(s)
+
+    wall.after_evaluate = hooked
+    t0 = time.perf_counter()
+    sim.initialise()
+    ob = open_boundary(sim)
+    with open(a.log, "w") as fh:
+        fh.write("# " + ",".join(COLS) + "\n")
+    while sim.time < a.end * (1 - 1e-12):
+        if a.every > 1:
+            sim.run(end_time=a.end, max_steps=a.every - 1)
+        rec["want"] = True
+        sim.run(end_time=a.end, max_steps=1)
+        if "parts" not in rec:
+            continue
+        Fp, Fv, G, pm = rec.pop("parts")
+        cv = control_volume(sim, a.cv, nu, dx / 2)
+        Fcv = cv["f"] + cv["p"] + cv["v"]
+        row = [sim.time, *_coef(wall.force), *_coef(Fp), *_coef(Fv), *_coef(G), pm, *_coef(Fcv),
+               _coef(cv["f"])[0], _coef(cv["p"])[0], _coef(cv["v"])[0], inflow_mean_speed(sim, ob),
+               time.perf_counter() - t0]
+        with open(a.log, "a") as fh:
+            fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
+    if a.save:
+        f = sim.fields
+        np.savez(a.save, x=f["x"], v=f["v"], p=f["p"], rho=f["rho"], m=f["m"], solid=wall._solid,
+                 w0=wall.offset, w1=wall.offset + wall.count, t=sim.time)
+    print(f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
