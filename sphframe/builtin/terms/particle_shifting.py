@@ -132,17 +132,43 @@ class _ApplyShift(Term):
         return Compiled()  # host-side: runs in after_step
 
     def after_step(self, sim) -> None:
-        apply_shift(sim.fields, self.params.correct)
+        apply_shift(sim.fields, self.params.correct, shifted_rows(sim))
         sim.after_drift()  # wrap into the periodic box (and any other boundary's position rule)
 
 
-def apply_shift(f: dict, correct: bool) -> None:
-    """Move the particles by ``shift`` and (``correct``) carry v and rho along to first order."""
-    dr = f["shift"]
+def shifted_rows(sim):
+    """The rows the shift moves: every particle but the boundaries' own (wall particles, which their
+    boundary places and whose state it sets) and, with an open boundary, only its fluid domain (not the
+    inlet/outlet buffers, which it moves itself); None (all rows) where the scene has neither.  Shifting a
+    wall particle that no fluid reaches accumulated the density correction until it went negative
+    (the cylinder channel, issue 12)."""
+    mask = None
+    for b in sim.boundaries:
+        if b.count:
+            mask = np.ones(sim.n, bool) if mask is None else mask
+            mask[b.offset:b.offset + b.count] = False
+    for b in sim.boundaries:
+        fm = getattr(b, "fluid_mask", None)
+        if fm is not None:
+            mask = fm(sim) if mask is None else mask & fm(sim)
+    return None if mask is None else np.nonzero(mask)[0]
+
+
+def apply_shift(f: dict, correct: bool, rows=None) -> None:
+    """Move the particles by ``shift`` and (``correct``) carry v and rho along to first order; ``rows``:
+    only those (default: all)."""
+    if rows is None:
+        dr = f["shift"]
+        if correct:
+            f["v"] += np.einsum("iab,ib->ia", f["shift_grad_v"], dr)
+            f["rho"] += np.einsum("ia,ia->i", f["shift_grad_rho"], dr)
+        f["x"] += dr
+        return
+    dr = f["shift"][rows]
     if correct:
-        f["v"] += np.einsum("iab,ib->ia", f["shift_grad_v"], dr)
-        f["rho"] += np.einsum("ia,ia->i", f["shift_grad_rho"], dr)
-    f["x"] += dr
+        f["v"][rows] += np.einsum("iab,ib->ia", f["shift_grad_v"][rows], dr)
+        f["rho"][rows] += np.einsum("ia,ia->i", f["shift_grad_rho"][rows], dr)
+    f["x"][rows] += dr
 
 
 class ParticleShifting(_Shifting, Term):
