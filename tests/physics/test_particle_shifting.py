@@ -141,3 +141,37 @@ def test_disordered_lattice_relaxes_and_mass_is_kept():
     assert sim.fields["m"].sum() == m0
     assert np.all((sim.fields["x"] >= 0) & (sim.fields["x"] < 1))
     assert "term:apply_shifting" in sim.compiled_terms and "term:shifting_displacement" in sim.compiled_terms
+
+
+def test_shift_moves_only_the_fluid_domain():
+    """``shifted_rows``: a boundary's own particles (walls) are never shifted, and with an open boundary only its
+    fluid domain is (not the buffers it moves itself); ``apply_shift(rows=...)`` leaves every other row bit for
+    bit.  (Shifting the cylinder channel's wall particles that no fluid reaches accumulated the density
+    correction until it went negative, docs/engineering.md "Flow past a cylinder".)"""
+    from types import SimpleNamespace
+
+    from sphframe.builtin.terms.particle_shifting import shifted_rows
+
+    n = 10
+    x = np.column_stack([np.arange(n, dtype=float), np.zeros(n)])
+    wall = SimpleNamespace(count=3, offset=7)
+    ob = SimpleNamespace(count=0, offset=0, fluid_mask=lambda sim: (sim.fields["x"][:, 0] >= 2) & (sim.fields["x"][:, 0] < 8))
+    sim = SimpleNamespace(n=n, boundaries=[ob, wall], fields={"x": x})
+    np.testing.assert_array_equal(shifted_rows(sim), [2, 3, 4, 5, 6])
+    assert shifted_rows(SimpleNamespace(n=n, boundaries=[wall], fields={"x": x})).tolist() == list(range(7))
+    assert shifted_rows(SimpleNamespace(n=n, boundaries=[SimpleNamespace(count=0, offset=0)], fields={"x": x})) is None
+    rng = np.random.default_rng(2)
+    f = {"x": x.copy(), "v": rng.normal(size=(n, 2)), "rho": rng.uniform(1, 2, n),
+         "shift": rng.normal(size=(n, 2)) * 1e-3, "shift_grad_v": rng.normal(size=(n, 2, 2)),
+         "shift_grad_rho": rng.normal(size=(n, 2))}
+    g = {key: a.copy() for key, a in f.items()}
+    rows = shifted_rows(sim)
+    apply_shift(f, correct=True, rows=rows)
+    for i in range(n):
+        if i in rows:
+            np.testing.assert_allclose(f["x"][i], g["x"][i] + g["shift"][i])
+            np.testing.assert_allclose(f["rho"][i], g["rho"][i] + g["shift_grad_rho"][i] @ g["shift"][i])
+            np.testing.assert_allclose(f["v"][i], g["v"][i] + g["shift_grad_v"][i] @ g["shift"][i])
+        else:
+            for key in ("x", "v", "rho"):
+                np.testing.assert_array_equal(f[key][i], g[key][i])
