@@ -22,8 +22,17 @@ before ``solid_wall`` resets them) and writes one row to ``FILE``:
   ``cDcv_f, cDcv_p, cDcv_v``: its momentum-flux, pressure and viscous parts;
 * ``U``: the mean inflow speed through x in [0, 0.1) (``sphframe.analysis.forces.inflow_mean_speed``).
 
-All coefficients with the nominal U = 0.2, D = 0.1, rho = 1.  Statistics over a window:
-``python benchmarks/cylinder_channel_2d_series.py``-like, ``--summary FILE --from 3 --to 4``.
+All coefficients with the nominal U = 0.2, D = 0.1, rho = 1.  The end state can be kept (``--save S.npz``).
+Statistics over a window (the mean of every column with the standard error of 0.25 s block means, and the
+standard deviations of c_D and c_L):
+
+    python benchmarks/cylinder_channel_2d_budget.py --summary FILE [--from 3] [--to 4]
+
+The particles around the cylinder in a saved state, by 30-degree sectors (0 = downstream): the fluid particles
+within 2 dx of the surface against an even filling (pi ((R + 2 dx)^2 - R^2) / 12 / dx^2), the nearest one's
+distance from the surface (in dx), their mean rho and p; the wall rings' mean p in front and behind:
+
+    python benchmarks/cylinder_channel_2d_budget.py --arrangement S.npz --dx 0.01
 """
 from __future__ import annotations
 
@@ -125,6 +134,52 @@ def control_volume(sim, box, nu, ds):
     return parts
 
 
+def summary(path, lo, hi, width=0.25):
+    """Window means +- the standard error of ``width`` block means of every column of a log."""
+    cols = open(path).readline().lstrip("# ").strip().split(",")
+    d = np.loadtxt(path, delimiter=",", comments="#")
+    t = d[:, 0]
+    hi = t[-1] if hi is None else hi
+    w = (t >= lo) & (t <= hi + 1e-12)
+    edges = np.arange(lo, hi - 1e-9, width)
+    out = []
+    for k, name in enumerate(cols):
+        if name in ("t", "wall"):
+            continue
+        c = d[:, k]
+        m = [c[(t >= a) & (t < a + width)].mean() for a in edges if ((t >= a) & (t < a + width)).any()]
+        se = np.std(m, ddof=1) / np.sqrt(len(m)) if len(m) > 1 else float("nan")
+        out.append(f"{name} {c[w].mean():.4g} +- {se:.2g}")
+    D = dict(zip(cols, d.T))
+    out.append(f"sd(cD) {D['cD'][w].std():.3f}  sd(cL) {D['cL'][w].std():.3f}")
+    print(f"{path}: t in [{t[w][0]:.2f}, {t[w][-1]:.2f}]: " + ", ".join(out))
+
+
+def arrangement(path, dx, center=(0.2, 0.2), R=0.05):
+    """The table of the fluid particles around the cylinder in a state saved by ``--save``."""
+    z = np.load(path)
+    x, rho, p, solid = z["x"], z["rho"], z["p"], z["solid"]
+    w0, w1 = int(z["w0"]), int(z["w1"])
+    d = x - np.asarray(center)
+    r = np.hypot(d[:, 0], d[:, 1])
+    th = np.degrees(np.arctan2(d[:, 1], d[:, 0]))
+    fl = ~solid
+    ideal = np.pi * ((R + 2 * dx) ** 2 - R**2) / 12 / dx**2
+    print(f"{path}: t = {float(z['t']):g}; sector [deg], fluid within 2 dx / even filling, nearest (r - R)/dx, "
+          f"mean rho, mean p")
+    for a in range(-180, 180, 30):
+        s = fl & (th >= a) & (th < a + 30)
+        ann = s & (r < R + 2 * dx)
+        print(f"  {a:5d} .. {a + 30:4d}: {ann.sum() / ideal:6.3f} {(r[s] - R).min() / dx:7.3f} {rho[ann].mean():8.4f} "
+              f"{p[ann].mean():8.4f}")
+    wr = np.arange(w0, w1)
+    for k in range(3):
+        ring = wr[np.abs(r[wr] - (R - (k + 0.5) * dx)) < 0.1 * dx]
+        if len(ring):
+            print(f"  wall ring {k} ({len(ring)} particles): p in front (|angle| > 150) "
+                  f"{p[ring][np.abs(th[ring]) > 150].mean():.4f}, behind (|angle| < 30) {p[ring][np.abs(th[ring]) < 30].mean():.4f}")
+
+
 def main():
     from sphframe.analysis.forces import inflow_mean_speed, open_boundary, solid_walls
     from sphframe.scenario.build import build_from_file
@@ -136,9 +191,20 @@ def main():
     ap.add_argument("--every", type=int, default=10)
     ap.add_argument("--cv", type=float, nargs=4, default=[0.08, 0.34, 0.06, 0.34])
     ap.add_argument("--group", default="cylinder")
-    ap.add_argument("--log", required=True)
+    ap.add_argument("--log")
+    ap.add_argument("--summary", help="print the window statistics of this log and stop")
+    ap.add_argument("--arrangement", help="print the particles around the cylinder in this saved state and stop")
+    ap.add_argument("--dx", type=float, default=0.01, help="the spacing of that state (--arrangement)")
+    ap.add_argument("--from", dest="lo", type=float, default=3.0)
+    ap.add_argument("--to", dest="hi", type=float, default=None)
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
     a = ap.parse_args()
+    if a.summary:
+        return summary(a.summary, a.lo, a.hi)
+    if a.arrangement:
+        return arrangement(a.arrangement, a.dx)
+    if not a.log:
+        ap.error("give --log FILE (or --summary FILE)")
     sim = build_from_file(a.scenario, a.set)
     wall = solid_walls(sim)[a.group]
     nu = next(float(t.params.nu) for t in sim.terms if t.name == "morris_viscosity")
@@ -177,7 +243,8 @@ def main():
         f = sim.fields
         np.savez(a.save, x=f["x"], v=f["v"], p=f["p"], rho=f["rho"], m=f["m"], solid=wall._solid,
                  w0=wall.offset, w1=wall.offset + wall.count, t=sim.time)
-    print(f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s")
+    print(f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s, pushes out of the cylinder "
+          f"(penetration: push) {getattr(wall, 'pushed', 0)}")
 
 
 if __name__ == "__main__":
