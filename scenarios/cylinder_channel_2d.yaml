@@ -7,7 +7,10 @@
 # particles leaving re-enter in the inlet buffer), the inflow ramped as sin^2(pi t / 3) over the first 1.5 s
 # from a fluid at rest; walls and cylinder are solid_wall geometry (Adami et al. 2012), the cylinder's wall
 # particles on concentric rings half a spacing and more below its surface (layout: rings); Tait with
-# c0 = 10 U_m, delta-SPH density diffusion (plugin sphframe-delta-sph) against the acoustic noise.
+# c0 = 10 U_m, delta-SPH density diffusion (plugin sphframe-delta-sph) against the acoustic noise, and
+# particle shifting (Lind et al. 2012): without it the particles thin out before the cylinder and crowd behind
+# it, and c_D follows the background pressure (-6 % to +5 % for p_background 0.05 to 0.2 at D/10) and does
+# not converge in dx (docs/engineering.md, "Flow past a cylinder": the cause).
 # Spacing 0.01 = D/10 (h = dx, quintic spline, cut-off 0.03; inlet buffer 0.07 wide, outlet buffer 0.2: its part beyond the cut-off is the reserve of particles that the compressed fluid holds more, taken before the outflow starts); the force on the cylinder is
 # the sum of the pair forces on its wall particles (sphframe.analysis.forces, python -m sphframe.analysis.forces).
 # docs/engineering.md has the measured c_D, c_L at each resolution, the commands and the wall times.
@@ -43,6 +46,7 @@ terms:
   - {name: delta_sph, delta: 0.1, c0: 3.0}
   - {name: pressure_gradient}
   - {name: morris_viscosity, nu: 0.001}
+  - {name: particle_shifting, coefficient: 0.4}   # moves the fluid domain only (not the walls, not the buffers)
 integrator: {name: leapfrog, dt: {cfl: 0.25}}
 run: {end_time: 6.0, speed_limit: 3.0}
 output: {path: cylinder_channel_2d.nc, every: 0.5}
