@@ -4,14 +4,15 @@ c_L = 0.0106 (scenarios/cylinder_channel_2d.yaml: parabolic velocity inlet and c
 below its surface, ``layout: rings``; the force from the pair forces on the cylinder's wall particles,
 sphframe.analysis.forces).
 
-The slow test runs the scenario as it is (full channel, D/10) to t = 6 (inflow ramped over 1.5) and averages
-over t in [3, 6].  Measured (docs/engineering.md, "Flow past a cylinder"): c_D = 5.750 +- 0.032 (+3.05 %; with
-the lattice's staircase cylinder, layout: lattice, the shortened channel gave +6.8 % where rings give +0.5 %;
-at D/14.9 the full channel gives +5.0 %: not converged in dx),
-c_L = +0.065 +- 0.030, the lift still buried in an acoustic oscillation (standard deviation 0.48, fifty times
-the reference lift), mean inflow speed 0.1983.  The bounds are what was measured with a margin: c_D within
-4 % of 5.58, |c_L| < 0.3 (only that the lift is not of order one), the mean inflow speed within 1.5 % of
-U = 0.2, no inlet slot left empty.  The fast tests check the rings layout against a naive construction."""
+The slow test runs the scenario as it is (full channel, D/10, particle shifting) to t = 6 (inflow ramped over
+1.5) and averages over t in [3, 6].  Measured (docs/engineering.md, "Flow past a cylinder"; the same scene by
+benchmarks/cylinder_channel_2d_budget.py): c_D = 5.415 +- 0.009 (-2.95 %), c_L = +0.0195 +- 0.0042 (the
+reference's sign, 1.8 times its size; standard deviation 0.075), mean inflow speed 0.2000.  Without the shifting
+c_D followed the background pressure (-6 % to +5 % for p_background 0.05 to 0.2) and did not converge in dx;
+with it, shortened channel, t in [3, 4]: -16.9 %, -3.0 %, -0.4 % at D/4.9, D/10, D/14.9.  The bounds are
+what was measured with a margin: c_D within 4 % of 5.58, 0 < c_L < 0.06 (the sign; the size is not yet
+within the reference's bounds), the mean inflow speed within 1.5 % of U = 0.2, no inlet slot left empty.
+The fast tests check the rings layout against a naive construction."""
 from __future__ import annotations
 
 import pathlib
@@ -30,7 +31,7 @@ def test_schaefer_turek_1996_2d1_drag():
 
     r = cylinder_run(CYL, [], end_time=6.0, average_from=0.5)
     assert abs(r["c_D_mean"] - 5.5795) < 0.04 * 5.5795, r["c_D_mean"]
-    assert abs(r["c_L_mean"]) < 0.3, r["c_L_mean"]
+    assert 0.0 < r["c_L_mean"] < 0.06, r["c_L_mean"]
     assert abs(r["U_mean_late"] - 0.2) < 0.003, r["U_mean_late"]
     assert r["holes"] == 0
 
