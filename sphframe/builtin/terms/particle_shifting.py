@@ -193,7 +193,10 @@ class ParticleShifting(_Shifting, Term):
     the start of the next step, an error of the order of the shift.  Defaults: ``R = 0.2``, ``n = 4``
     (Lind et al.), ``A = 0.4`` (Sun et al.'s ``CFL Ma (2h)^2`` is ``A = 4 CFL Ma``: 0.4 for CFL 1, Ma 0.1; on the
     Taylor-Green vortex at h = dx, A = 0.05 is too weak to stop the break-up and 0.1 only just), cap
-    ``s_max = 0.1``.  No free-surface treatment: for fully periodic or confined flows only.
+    ``s_max = 0.1``.  No free-surface treatment: for fully periodic or confined flows only.  Only the
+    fluid moves (:func:`shifted_rows`): never a boundary's own particles (walls), and with an open
+    boundary only its fluid domain, not the inlet and outlet buffers; the concentration gradient still
+    counts every neighbour, walls and buffers included.
     Reference: Lind, Xu, Stansby & Rogers (2012) JCP 231, 1499; Sun, Colagrossi, Marrone & Zhang
     (2017) CMAME 315, 25 (delta+-SPH, eq. 10).
     """
