@@ -207,14 +207,15 @@ def main():
         ap.error("give --log FILE (or --summary FILE)")
     sim = build_from_file(a.scenario, a.set)
     wall = solid_walls(sim)[a.group]
-    nu = next(float(t.params.nu) for t in sim.terms if t.name == "morris_viscosity")
+    visc = next(t for t in sim.terms if t.name == "morris_viscosity")
+    nu, eta = float(visc.params.nu), float(visc.params.eta)
     dx = float(wall._dp)
     rec = {}
     orig = wall.after_evaluate
 
     def hooked(s):
         if rec.get("want"):
-            rec["parts"] = body_parts(s, wall, nu)
+            rec["parts"] = body_parts(s, wall, nu, eta)
             rec["want"] = False
         orig(s)
 
