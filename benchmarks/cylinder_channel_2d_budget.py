@@ -1,0 +1,252 @@
+"""Schäfer & Turek (1996) 2D-1: where the force on the cylinder comes from, and a control-volume check.
+
+    python benchmarks/cylinder_channel_2d_budget.py [--set KEY=VALUE ...] [--end T] [--every 10] --log FILE
+
+Runs the scene (``scenarios/cylinder_channel_2d.yaml`` by default) and, at the last evaluation of every
+``--every`` steps, takes the state the pair loop saw (the wall particles' extrapolated p, rho and velocity,
+before ``solid_wall`` resets them) and writes one row to ``FILE``:
+
+* ``cD, cL``: the recorded wall force (``SolidWall.force``, what ``python -m sphframe.analysis.forces`` reports);
+* ``cDp, cLp``: its pressure part, :math:`-\\sum_w\\sum_f m_w m_f (p_w/\\rho_w^2 + p_f/\\rho_f^2)\\nabla_w W_{wf}`;
+* ``cDv, cLv``: its viscous part (Morris et al. 1997, with the ghost velocity 2 v_wall - <v_f>);
+* ``Gx, Gy``: the force of a *uniform* unit pressure by the same sum,
+  :math:`G = -\\sum_w\\sum_f m_w m_f (1/\\rho_w^2 + 1/\\rho_f^2)\\nabla_w W_{wf}` (as a coefficient per unit
+  pressure: 2 G / (rho U^2 D)); zero for a closed body in the continuum, so ``p0 * G`` is what the discrete
+  sum makes of the mean pressure ``p0`` around the body;
+* ``pm``: the kernel-weighted mean pressure of the fluid around the cylinder;
+* ``cDcv, cLcv``: the momentum balance over a rectangle around the cylinder, away from every wall
+  (``--cv x0 x1 y0 y1``, default 0.08 0.34 0.06 0.34), from the fluid alone (independent of the wall model):
+  :math:`F = -\\oint [\\rho u (u\\cdot n) + p n - \\mu(\\nabla u + \\nabla u^T) n]\\,dS`, with u, p, rho and
+  grad u at points dx/2 apart on its edges by a first-order weighted least-squares fit to the fluid particles
+  within the support (steady flow assumed: the window mean of d/dt of the momentum inside is dropped);
+  ``cDcv_f, cDcv_p, cDcv_v``: its momentum-flux, pressure and viscous parts;
+* ``U``: the mean inflow speed through x in [0, 0.1) (``sphframe.analysis.forces.inflow_mean_speed``).
+
+All coefficients with the nominal U = 0.2, D = 0.1, rho = 1.  The end state can be kept (``--save S.npz``).
+Statistics over a window (the mean of every column with the standard error of 0.25 s block means, and the
+standard deviations of c_D and c_L):
+
+    python benchmarks/cylinder_channel_2d_budget.py --summary FILE [--from 3] [--to 4]
+
+The particles around the cylinder in a saved state, by 30-degree sectors (0 = downstream): the fluid particles
+within 2 dx of the surface against an even filling (pi ((R + 2 dx)^2 - R^2) / 12 / dx^2), the nearest one's
+distance from the surface (in dx), their mean rho and p; the wall rings' mean p in front and behind:
+
+    python benchmarks/cylinder_channel_2d_budget.py --arrangement S.npz --dx 0.01
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+U0, D0, RHO0 = 0.2, 0.1, 1.0
+COLS = ["t", "cD", "cL", "cDp", "cLp", "cDv", "cLv", "Gx", "Gy", "pm", "cDcv", "cLcv", "cDcv_f", "cDcv_p",
+        "cDcv_v", "U", "wall"]
+
+
+def _coef(F):
+    return 2.0 * np.asarray(F) / (RHO0 * U0**2 * D0)
+
+
+def body_parts(sim, wall, nu, eta=0.1):
+    """Pressure part, viscous part and the uniform-pressure sum G of the force on ``wall``'s particles
+    from the fluid, recomputed from the fields as the pair loop saw them (naive double sum)."""
+    from scipy.spatial import cKDTree
+
+    f = sim.fields
+    w0, w1 = wall.offset, wall.offset + wall.count
+    fl = np.nonzero(~wall._solid)[0]
+    k, h = sim.kernel, sim.kernel.h
+    sup = float(k.support)
+    tree = cKDTree(f["x"][fl])
+    xw = f["x"][w0:w1]
+    Fp, Fv, G, sw, swp = np.zeros(2), np.zeros(2), np.zeros(2), 0.0, 0.0
+    for a, nb in enumerate(tree.query_ball_point(xw, sup)):
+        if not nb:
+            continue
+        j = fl[np.asarray(nb)]
+        i = w0 + a
+        dx = xw[a][None, :] - f["x"][j]
+        r = np.linalg.norm(dx, axis=1)
+        ok = r > 0
+        j, dx, r = j[ok], dx[ok], r[ok]
+        dwr = np.asarray(k.dwdr(r, sim.dim), float) / r
+        mi, mj, ri, rj = f["m"][i], f["m"][j], f["rho"][i], f["rho"][j]
+        P = f["p"][i] / ri**2 + f["p"][j] / rj**2
+        Fp += np.sum((-mi * mj * P * dwr)[:, None] * dx, axis=0)
+        G += np.sum((-mi * mj * (1.0 / ri**2 + 1.0 / rj**2) * dwr)[:, None] * dx, axis=0)
+        fv = mi * mj * nu * (ri + rj) / (ri * rj) * r * r * dwr / (r * r + (eta * h) ** 2)
+        Fv += np.sum(fv[:, None] * (f["v"][i][None, :] - f["v"][j]), axis=0)
+        W = np.asarray(k.w(r, sim.dim), float)
+        sw += W.sum()
+        swp += np.sum(W * f["p"][j])
+    return Fp, Fv, G, swp / max(sw, 1e-300)
+
+
+def _fit(sim, pts, fl, tree):
+    """First-order weighted least squares (weights V_j W) of u, p, rho at ``pts``: values and grad u."""
+    f = sim.fields
+    k, sup = sim.kernel, float(sim.kernel.support)
+    u, p, rho, gu = np.zeros((len(pts), 2)), np.zeros(len(pts)), np.zeros(len(pts)), np.zeros((len(pts), 2, 2))
+    for a, nb in enumerate(tree.query_ball_point(pts, sup)):
+        j = fl[np.asarray(nb)]
+        d = f["x"][j] - pts[a][None, :]
+        r = np.linalg.norm(d, axis=1)
+        wgt = np.asarray(k.w(r, sim.dim), float) * f["m"][j] / f["rho"][j]
+        B = np.column_stack([np.ones(len(j)), d])
+        A = B.T @ (wgt[:, None] * B)
+        rhs = B.T @ (wgt[:, None] * np.column_stack([f["v"][j], f["p"][j], f["rho"][j]]))
+        c = np.linalg.solve(A, rhs)
+        u[a], p[a], rho[a] = c[0, :2], c[0, 2], c[0, 3]
+        gu[a] = c[1:, :2].T  # gu[a][i, j] = d u_i / d x_j
+    return u, p, rho, gu
+
+
+def control_volume(sim, box, nu, ds):
+    """Force on the body inside ``box`` = (x0, x1, y0, y1) from the momentum balance of the fluid in it."""
+    from scipy.spatial import cKDTree
+
+    x0, x1, y0, y1 = box
+    solid = np.zeros(sim.n, bool)
+    for b in sim.boundaries:
+        if b.count:
+            solid[b.offset:b.offset + b.count] = True
+    fl = np.nonzero(~solid)[0]
+    tree = cKDTree(sim.fields["x"][fl])
+    parts = {"f": np.zeros(2), "p": np.zeros(2), "v": np.zeros(2)}
+    for (a, b), n in ((((x0, y0), (x1, y0)), (0.0, -1.0)), (((x1, y0), (x1, y1)), (1.0, 0.0)),
+                      (((x1, y1), (x0, y1)), (0.0, 1.0)), (((x0, y1), (x0, y0)), (-1.0, 0.0))):
+        a, b, n = np.asarray(a), np.asarray(b), np.asarray(n)
+        L = np.linalg.norm(b - a)
+        m = max(2, int(round(L / ds)))
+        s = (np.arange(m) + 0.5) / m  # midpoint rule
+        pts = a[None, :] + s[:, None] * (b - a)[None, :]
+        u, p, rho, gu = _fit(sim, pts, fl, tree)
+        un = u @ n
+        tau = rho[:, None, None] * nu * (gu + np.transpose(gu, (0, 2, 1)))
+        dS = L / m
+        parts["f"] += -np.sum(rho[:, None] * u * un[:, None], axis=0) * dS
+        parts["p"] += -np.sum(p) * n * dS
+        parts["v"] += np.sum(tau @ n, axis=0) * dS
+    return parts
+
+
+def summary(path, lo, hi, width=0.25):
+    """Window means +- the standard error of ``width`` block means of every column of a log."""
+    cols = open(path).readline().lstrip("# ").strip().split(",")
+    d = np.loadtxt(path, delimiter=",", comments="#")
+    t = d[:, 0]
+    hi = t[-1] if hi is None else hi
+    w = (t >= lo) & (t <= hi + 1e-12)
+    edges = np.arange(lo, hi - 1e-9, width)
+    out = []
+    for k, name in enumerate(cols):
+        if name in ("t", "wall"):
+            continue
+        c = d[:, k]
+        m = [c[(t >= a) & (t < a + width)].mean() for a in edges if ((t >= a) & (t < a + width)).any()]
+        se = np.std(m, ddof=1) / np.sqrt(len(m)) if len(m) > 1 else float("nan")
+        out.append(f"{name} {c[w].mean():.4g} +- {se:.2g}")
+    D = dict(zip(cols, d.T))
+    out.append(f"sd(cD) {D['cD'][w].std():.3f}  sd(cL) {D['cL'][w].std():.3f}")
+    print(f"{path}: t in [{t[w][0]:.2f}, {t[w][-1]:.2f}]: " + ", ".join(out))
+
+
+def arrangement(path, dx, center=(0.2, 0.2), R=0.05):
+    """The table of the fluid particles around the cylinder in a state saved by ``--save``."""
+    z = np.load(path)
+    x, rho, p, solid = z["x"], z["rho"], z["p"], z["solid"]
+    w0, w1 = int(z["w0"]), int(z["w1"])
+    d = x - np.asarray(center)
+    r = np.hypot(d[:, 0], d[:, 1])
+    th = np.degrees(np.arctan2(d[:, 1], d[:, 0]))
+    fl = ~solid
+    ideal = np.pi * ((R + 2 * dx) ** 2 - R**2) / 12 / dx**2
+    print(f"{path}: t = {float(z['t']):g}; sector [deg], fluid within 2 dx / even filling, nearest (r - R)/dx, "
+          f"mean rho, mean p")
+    for a in range(-180, 180, 30):
+        s = fl & (th >= a) & (th < a + 30)
+        ann = s & (r < R + 2 * dx)
+        print(f"  {a:5d} .. {a + 30:4d}: {ann.sum() / ideal:6.3f} {(r[s] - R).min() / dx:7.3f} {rho[ann].mean():8.4f} "
+              f"{p[ann].mean():8.4f}")
+    wr = np.arange(w0, w1)
+    for k in range(3):
+        ring = wr[np.abs(r[wr] - (R - (k + 0.5) * dx)) < 0.1 * dx]
+        if len(ring):
+            print(f"  wall ring {k} ({len(ring)} particles): p in front (|angle| > 150) "
+                  f"{p[ring][np.abs(th[ring]) > 150].mean():.4f}, behind (|angle| < 30) {p[ring][np.abs(th[ring]) < 30].mean():.4f}")
+
+
+def main():
+    from sphframe.analysis.forces import inflow_mean_speed, open_boundary, solid_walls
+    from sphframe.scenario.build import build_from_file
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "cylinder_channel_2d.yaml"))
+    ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--end", type=float, default=4.0)
+    ap.add_argument("--every", type=int, default=10)
+    ap.add_argument("--cv", type=float, nargs=4, default=[0.08, 0.34, 0.06, 0.34])
+    ap.add_argument("--group", default="cylinder")
+    ap.add_argument("--log")
+    ap.add_argument("--summary", help="print the window statistics of this log and stop")
+    ap.add_argument("--arrangement", help="print the particles around the cylinder in this saved state and stop")
+    ap.add_argument("--dx", type=float, default=0.01, help="the spacing of that state (--arrangement)")
+    ap.add_argument("--from", dest="lo", type=float, default=3.0)
+    ap.add_argument("--to", dest="hi", type=float, default=None)
+    ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
+    a = ap.parse_args()
+    if a.summary:
+        return summary(a.summary, a.lo, a.hi)
+    if a.arrangement:
+        return arrangement(a.arrangement, a.dx)
+    if not a.log:
+        ap.error("give --log FILE (or --summary FILE)")
+    sim = build_from_file(a.scenario, a.set)
+    wall = solid_walls(sim)[a.group]
+    visc = next(t for t in sim.terms if t.name == "morris_viscosity")
+    nu, eta = float(visc.params.nu), float(visc.params.eta)
+    dx = float(wall._dp)
+    rec = {}
+    orig = wall.after_evaluate
+
+    def hooked(s):
+        if rec.get("want"):
+            rec["parts"] = body_parts(s, wall, nu, eta)
+            rec["want"] = False
+        orig(s)
+
+    wall.after_evaluate = hooked
+    t0 = time.perf_counter()
+    sim.initialise()
+    ob = open_boundary(sim)
+    with open(a.log, "w") as fh:
+        fh.write("# " + ",".join(COLS) + "\n")
+    while sim.time < a.end * (1 - 1e-12):
+        if a.every > 1:
+            sim.run(end_time=a.end, max_steps=a.every - 1)
+        rec["want"] = True
+        sim.run(end_time=a.end, max_steps=1)
+        if "parts" not in rec:
+            continue
+        Fp, Fv, G, pm = rec.pop("parts")
+        cv = control_volume(sim, a.cv, nu, dx / 2)
+        Fcv = cv["f"] + cv["p"] + cv["v"]
+        row = [sim.time, *_coef(wall.force), *_coef(Fp), *_coef(Fv), *_coef(G), pm, *_coef(Fcv),
+               _coef(cv["f"])[0], _coef(cv["p"])[0], _coef(cv["v"])[0], inflow_mean_speed(sim, ob),
+               time.perf_counter() - t0]
+        with open(a.log, "a") as fh:
+            fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
+    if a.save:
+        f = sim.fields
+        np.savez(a.save, x=f["x"], v=f["v"], p=f["p"], rho=f["rho"], m=f["m"], solid=wall._solid,
+                 w0=wall.offset, w1=wall.offset + wall.count, t=sim.time)
+    print(f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s, pushes out of the cylinder "
+          f"(penetration: push) {getattr(wall, 'pushed', 0)}")
+
+
+if __name__ == "__main__":
+    main()
