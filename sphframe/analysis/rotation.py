@@ -254,14 +254,20 @@ def plot_rotation(series, path, title=None, marks=(230.0,)):
     return path
 
 
-def analyze_columns(ds):
+def analyze_columns(ds, every_frame=None):
     """For ``sphframe analyze``: the rotation columns of a 2D run with two or more groups, as
     ``({name: (short label, values per frame)}, summary line)``; ``({}, None)`` for other runs.
-    Angles in degrees."""
+    Angles in degrees.  ``every_frame``: the whole run where ``ds`` is a thinned selection of its
+    frames (``analyze --every K``); the contact time is then read from every frame, not interpolated
+    between the selected ones (with K = 4 that read t = 177 for a contact at t = 50)."""
     try:
         s = rotation_series(ds)
     except (ValueError, KeyError):
         return {}, None
+    if every_frame is not None and every_frame.sizes.get("time", 0) > ds.sizes.get("time", 0):
+        a, b = group_masks(every_frame)
+        s["contact_time"], _ = contact_time(every_frame["time"].values, every_frame["x"].values, a, b,
+                                            s["contact_distance"])
     cols = {"rigid_angular_velocity": ("L/I", s["omega"]),
             "rigid_rotation_angle": ("intLI_deg", np.degrees(s["theta_omega"])),
             "material_line_angle": ("line_deg", np.degrees(s["line_angle"])),

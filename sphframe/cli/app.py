@@ -294,7 +294,7 @@ def analyze(
     cols = [c for c in cols if c in ts and np.isfinite(ts[c].values).any()]
     from ..analysis.rotation import analyze_columns  # two-group runs: rotation measured as rotation
 
-    rot_cols, rot_note = analyze_columns(sub) if ds.sph.is_drop() else ({}, None)
+    rot_cols, rot_note = analyze_columns(sub, ds) if ds.sph.is_drop() else ({}, None)
     for name, (label, values) in rot_cols.items():
         ts[name] = ("time", values)
         cols.append(name)

@@ -105,6 +105,31 @@ def test_contact_time_interpolates_the_gap():
     assert math.isnan(rot.contact_time(t, xs, [0], [1], 1.0)[0])
 
 
+def test_analyze_reads_the_contact_from_every_frame_when_thinned():
+    """``sphframe analyze --every K``: the contact time comes from every frame of the run, not from
+    an interpolation between the K-th frames.  Two 3-particle groups close with gap 10 - t^2/16
+    (contact, gap 3, at t = sqrt(112) = 10.58): every frame (dt = 1) gives 10.571, every 4th 10.4."""
+    t = np.arange(13.0)
+    xs, vs = [], []
+    for tk in t:
+        g = 10.0 - tk * tk / 16.0
+        xs.append([[-g / 2 - 1, 0.0], [-g / 2, 0.5], [-g / 2, -0.5], [g / 2 + 1, 0.0], [g / 2, 0.5], [g / 2, -0.5]])
+        vs.append([[tk / 10, 0.1]] * 3 + [[-tk / 10, -0.1]] * 3)
+    ds = xr.Dataset({"x": (("time", "particle", "spatial"), np.array(xs)),
+                     "v": (("time", "particle", "spatial"), np.array(vs)),
+                     "m": ("particle", np.ones(6)), "group": ("particle", np.array([0, 0, 0, 1, 1, 1]))},
+                    coords={"time": t}, attrs={"kernel_support": 3.0})
+    ds["group"].attrs["group_names"] = "left,right"
+    sub = ds.isel(time=slice(None, None, 4))
+    full, _ = rot.contact_time(t, ds["x"].values, *rot.group_masks(ds), 3.0)
+    thin, _ = rot.contact_time(sub["time"].values, sub["x"].values, *rot.group_masks(ds), 3.0)
+    assert full == pytest.approx(10.0 + 0.75 / 1.3125) and thin == pytest.approx(10.4)
+    _, note = rot.analyze_columns(sub, ds)
+    assert f"at t = {full:.4g}" in note, note
+    _, note = rot.analyze_columns(sub)  # without the whole run: the thinned frames' reading
+    assert f"at t = {thin:.4g}" in note, note
+
+
 def test_off_centre_collision_rotates_with_the_sign_of_its_angular_momentum(tmp_path):
     """Two 8 x 8 lattice drops (128 particles) launched off centre, seed physics, to t = 12: the
     rotation diagnostics of the run turn with the sign of the initial angular momentum (clockwise)."""
