@@ -376,10 +376,12 @@ class Simulation:
 
     def _list_valid(self, c, x, cutoff) -> bool:
         """Whether the cached list ``c`` still holds every pair closer than ``cutoff``: no particle has
-        moved half the skin (the classic rule), or, in a serial run, the relative displacements of the
-        particles that could matter are below the skin (:func:`~sphframe.neighbours.validity.list_still_valid`;
-        the loops take the same pairs from a reused list as from a new one, so the results do not change)."""
-        relative = self.exchange is None and self.RELATIVE_LIST_TEST
+        moved half the skin (the classic rule), or the relative displacements of the particles that could
+        matter are below the skin (:func:`~sphframe.neighbours.validity.list_still_valid`; the loops take
+        the same pairs from a reused list as from a new one, so the results do not change).  On MPI ranks
+        both run on the rank's rows, owned and ghosts (``Exchange.relative_lists``; the halo is wide
+        enough for what the test allows, and the ranks migrate together when one's test fails)."""
+        relative = self.RELATIVE_LIST_TEST and (self.exchange is None or self.exchange.relative_lists)
         if not (relative and c.beyond_classic):
             d = _max_displacement(x, c.x0, self._box, self._pmask)
             if 2.0 * d < c.radius - cutoff:

@@ -14,8 +14,10 @@ ghosts.  A loop after which solid boundaries set their particles' values (``Comp
 the fields those boundaries read before ``prepare`` and what they wrote after it.
 
 Width.  ``W = r_c (1 + s)`` with ``r_c`` the largest cut-off of all pair loops (the kernel support and any
-longer range, such as the vdW cohesion range ``H = 2h``) and ``s = max(run.neighbour_skin, HALO_SKIN)``.
-Ghost sets stay valid while no two particles together moved more than ``s r_c`` since the last
+longer range, such as the vdW cohesion range ``H = 2h``) and ``s = max(run.neighbour_skin, HALO_SKIN)``,
+and, with the relative list test (:attr:`Exchange.RELATIVE_LISTS`), at least the largest displacement that
+test allows plus :attr:`Exchange.HALO_MARGIN` (:func:`relative_halo_skin`: 0.725 + 0.1 at the default skin
+0.15).  Ghost sets stay valid while no two particles together moved more than ``s r_c`` since the last
 migration; before every step :meth:`Exchange.before_step` checks the global maximum displacement (plus
 twice the last step's ``v_max dt`` as a margin) and migrates when that is reached, and also when some
 rank's neighbour list is about to be rebuilt (:meth:`Exchange._list_due`): a migration drops the lists, so
@@ -24,6 +26,14 @@ migrating at a rebuild the serial run makes anyway keeps the ranks' list builds 
 Lists.  The first local lists are built by :meth:`Exchange.distribute`, before the time loop (as a serial
 run builds its first in ``initialise``), and every list a rank builds has the ghosts' rows emptied
 (:meth:`Exchange.local_list`): a ghost's rates are never used, so the pair loops evaluate the serial pairs.
+A list is reused as in a serial run (``Simulation._list_valid``: the classic rule, then the relative test of
+:mod:`sphframe.neighbours.validity`), each rank testing its own rows, owned and ghosts: every pair with an
+owned side closer than ``r_c`` has both particles on the rank while the halo is valid, and the test covers
+every pair of the rank's rows.  The ranks decide together at the step top whether to migrate: each rank's
+prediction for its lists (the classic rule, then the relative test at a cut-off widened by the step's
+drift) travels in the step-top ``Allreduce`` (a global OR), and all ranks migrate, re-select their
+halos and rebuild when one of them expects a rebuild.  A prediction that errs (a list that fails at the
+evaluation after the step top kept it) costs that rank a local rebuild, never a wrong pair.
 
 Migration.  Each owner computes its particles' new owners (rebalancing the slabs first when the
 imbalance exceeds :attr:`Exchange.REBALANCE`) and the ranks that need them as ghosts, and sends the
@@ -54,11 +64,25 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import SimulationError
+from ..neighbours.validity import list_still_valid
 from .decomposition import RCB, Slabs, slab_axis
 from .gather import gather_full
 from .kernels import (merge_rows, owned_all_finite, owned_list_displacement, owned_max, owned_max_norm,
                       owned_half_list, owned_max_norm2, owned_min_max, owned_rows_list,
                       owned_step_top)
+
+
+def relative_halo_skin(skin: float) -> float:
+    """The largest displacement, as a fraction of the cut-off ``r_c``, that any particle can have made since
+    a list's build while :func:`~sphframe.neighbours.validity.list_still_valid` still passes: its part (a)
+    needs ``2 max|d| < a - r_c`` with cells of side ``a = SIDE_FACTOR r_list`` and ``r_list = r_c (1 + skin)``,
+    so ``2 max|d| < r_c (SIDE_FACTOR (1 + skin) - 1)`` (0.725 r_c at the default skin 0.15).  A halo skin
+    ``s`` keeps the ghost sets valid while ``2 max|d| < s r_c`` (the classic argument: a particle farther than
+    ``W = r_c (1 + s)`` at the migration is still farther than ``r_c``), so with ``s`` at least this value the
+    halo never asks for a migration before the lists' own test does."""
+    from ..neighbours.validity import SIDE_FACTOR
+
+    return SIDE_FACTOR * (1.0 + skin) - 1.0
 
 
 def make_decomposition(sim, size):
@@ -121,6 +145,13 @@ class Exchange:
     REBALANCE = 0.1
     #: the least halo skin, as a fraction of the largest cut-off
     HALO_SKIN = 0.25
+    #: reuse the neighbour lists while the relative displacements allow it (Simulation._list_valid, on
+    #: each rank's owned and ghost rows; :meth:`_list_due`); False: the classic rule only (as before)
+    RELATIVE_LISTS = True
+    #: with the relative test: the halo skin is the largest displacement that test can allow
+    #: (:func:`relative_halo_skin`) plus this margin (the drift between a migration and the list's build,
+    #: the criterion's ``2 v_max dt``), as a fraction of the largest cut-off
+    HALO_MARGIN = 0.1
 
     def __init__(self, comm, sim):
         from mpi4py import MPI
@@ -132,7 +163,10 @@ class Exchange:
         if any(b.count for b in sim.boundaries):
             cuts.append(float(sim.kernel.support))
         self.cutoff = max(cuts) if cuts else float(sim.kernel.support)
+        self.relative_lists = bool(self.RELATIVE_LISTS and sim.RELATIVE_LIST_TEST and sim.skin > 0.0)
         self.skin = max(float(sim.skin), self.HALO_SKIN)
+        if self.relative_lists:
+            self.skin = max(self.skin, relative_halo_skin(float(sim.skin)) + self.HALO_MARGIN)
         self.width = self.cutoff * (1.0 + self.skin)
         self._loop_fields(sim)
         self._walls = [(b, copy.copy(b)) for b in sim.boundaries if b.count]
@@ -336,7 +370,9 @@ class Exchange:
     def _list_due(self, sim, lists, d0, vdt) -> float:
         """How close this rank's neighbour lists are to their rebuild at this step's evaluation:
         ``max 2 (d + LIST_MARGIN v_max dt) / (radius - cutoff)`` over the cached lists, with ``d`` the owned
-        particles' displacement since the list's build (>= 1: due).
+        particles' displacement since the list's build (>= 1: due); where that classic rule says due and
+        :attr:`relative_lists` is on, the relative test of :func:`~sphframe.neighbours.validity.list_still_valid`
+        on the rank's rows decides instead (:attr:`RELATIVE_VALID` if it keeps the list, else 1).
 
         A migration drops the lists, so its rebuild comes on top of the lists' own rebuilds unless the two
         coincide: migrating at the step whose evaluation would rebuild a list anyway (all ranks together:
@@ -345,10 +381,22 @@ class Exchange:
         this prediction).  ``lists``: the cached lists ``(cutoff, list)`` with a skin; ``d0``: the displacement
         since the first one's build (computed in the step-top pass)."""
         best = 0.0
+        x = sim.fields["x"]
         for k, (cut, c) in enumerate(lists):
-            d = d0 if k == 0 else owned_list_displacement(sim.fields["x"], c.x0, self.own, sim._box, sim._pmask)
-            best = max(best, 2.0 * (d + self.LIST_MARGIN * vdt) / (c.radius - cut))
+            d = d0 if k == 0 else owned_list_displacement(x, c.x0, self.own, sim._box, sim._pmask)
+            due = 2.0 * (d + self.LIST_MARGIN * vdt) / (c.radius - cut)
+            if due >= 1.0 and self.relative_lists:
+                # the relative test of Simulation._list_valid on this rank's rows (owned and ghosts; the
+                # ghosts' positions are those of the last halo exchange, drifted since), at the cut-off
+                # widened by twice the predicted drift: a pair that comes closer than ``cut`` by the
+                # evaluation is closer than that now
+                ok = list_still_valid(x, c.x0, sim._box, sim._pmask, cut + 2.0 * self.LIST_MARGIN * vdt, c.radius)
+                due = self.RELATIVE_VALID if ok else 1.0
+            best = max(best, due)
         return best
+
+    #: what :meth:`_list_due` reports for a list the relative test keeps (below 1: not due)
+    RELATIVE_VALID = 0.5
 
     def migrate(self, sim) -> None:
         """Send every owned particle to its new owner and to the ranks that need it as a ghost."""
