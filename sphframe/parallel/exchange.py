@@ -522,6 +522,29 @@ class Exchange:
             gid, msg, q = min(got, key=lambda g: g[0])
             raise SimulationError(msg, step=sim.step, time=sim.time, particle=None if gid < 0 else gid, quantity=q)
 
+    def deepest_inside(self, phi, rows, limit, x):
+        """``SolidWall``'s ``penetration: error`` on ranks (collective: every rank calls it at every drift,
+        the boundaries being the same everywhere): of the owned ones among the local fluid rows ``rows``
+        whose signed distance ``phi`` to the solid is below ``limit``, the deepest over all ranks, the
+        lowest global id among equal depths (what the serial ``argmin`` in id order names).  Returns
+        ``(global id, phi, count over all ranks, position, note)``, the same on every rank, so that every
+        rank raises the same error (as :meth:`check_finite`; the note names the owner), or ``None``."""
+        bad = self._is_owned[rows] & (phi < limit)
+        mine = None
+        if bad.any():
+            k = np.flatnonzero(bad)
+            p = phi[k]
+            k = k[p == p.min()]
+            gids = self.gid[rows[k]]
+            j = int(np.argmin(gids))
+            mine = (float(phi[k[j]]), int(gids[j]), int(bad.sum()), np.array(x[rows[k[j]]]))
+        got = [(g, r) for r, g in enumerate(self.comm.allgather(mine)) if g is not None]
+        if not got:
+            return None
+        (depth, gid, _, xi), rank = min(got, key=lambda t: (t[0][0], t[0][1]))
+        count = sum(g[2] for g, _ in got)
+        return gid, depth, count, xi, f" (global particle id {gid}, owned by rank {rank})"
+
     def _guard_passes(self, sim) -> bool:
         """Whether every check of ``Simulation._check_state`` passes on the owned rows, read through the
         index array (no copies): finite guarded fields, density above 0 and below the equation of state's

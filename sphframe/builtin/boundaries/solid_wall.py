@@ -319,18 +319,24 @@ class SolidWall(Boundary):
         fl = self._fluid_rows
         phi = self.params.region.sdf(x[fl])
         if self.params.penetration == "error":
-            bad = phi < -0.5 * self._dp
-            if bad.any():
+            if sim.exchange is not None:  # MPI ranks: the deepest over every rank's owned rows (collective)
+                hit = sim.exchange.deepest_inside(phi, fl, -0.5 * self._dp, x)
+            else:
+                hit = None
+                bad = phi < -0.5 * self._dp
+                if bad.any():
+                    k = int(np.argmin(phi))
+                    row = int(fl[k])
+                    hit = (int(sim.particle_ids[row]), float(phi[k]), int(bad.sum()), x[row], "")
+            if hit is not None:
                 from ...errors import SimulationError
 
-                k = int(np.argmin(phi))
-                row = int(fl[k])
-                gid = int(sim.particle_ids[row])
+                gid, depth, count, xi, note = hit
                 raise SimulationError(
-                    f"fluid particle {gid} is inside the solid {self._where} by {-float(phi[k]):.3g} (more than "
-                    f"half the wall spacing {self._dp:g}; {int(bad.sum())} fluid particle(s) in all) at "
-                    f"x = {np.array2string(x[row], precision=4)}: it went through the wall. Try a smaller time "
-                    f"step, min_pressure: 0 on the wall (free-surface flows), or penetration: push",
+                    f"fluid particle {gid} is inside the solid {self._where} by {-depth:.3g} (more than "
+                    f"half the wall spacing {self._dp:g}; {count} fluid particle(s) in all) at "
+                    f"x = {np.array2string(xi, precision=4)}: it went through the wall. Try a smaller time "
+                    f"step, min_pressure: 0 on the wall (free-surface flows), or penetration: push{note}",
                     step=sim.step, time=sim.time, particle=gid, quantity="x")
             return
         bad = phi < 0.0
