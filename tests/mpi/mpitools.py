@@ -107,3 +107,20 @@ def assert_bitwise_same_run(a, b):
         x, y = da[k], db[k]
         assert x.shape == y.shape, (k, x.shape, y.shape)
         assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), f"{k} differs (max {np.nanmax(np.abs(x - y))!r})"
+
+
+def run_or_kill(ranks: int, *args, timeout=120):
+    """``sphframe ARGS`` on ``ranks`` ranks in a session of its own; past ``timeout`` seconds the whole
+    job (mpiexec and every rank) is killed and the test fails as a hang, so a hang never blocks CI."""
+    import signal
+
+    p = subprocess.Popen(sphframe_cmd(ranks, *args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=env(), start_new_session=True)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, err = p.communicate()
+        pytest.fail(f"sphframe {' '.join(map(str, args))} on {ranks} ranks hung: killed after {timeout} s\n"
+                    f"{out[-2000:]}\n{err[-2000:]}")
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err)

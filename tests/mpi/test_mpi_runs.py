@@ -187,12 +187,21 @@ def test_taylor_green_more_ranks_matches_serial(ranks, tg_file, serial_tg, tmp_p
     assert frames(out)[1]["mpi_migrations"] >= 1
 
 
-def test_load_balance_follows_a_moving_block(tmp_path):
+@pytest.fixture(scope="module")
+def moving_block(tmp_path_factory):
+    """The moving block serially and on 2 ranks, 150 steps: the two files and the serial run's list builds
+    in its time loop (the first is built by ``initialise``, before the loop)."""
+    tmp = tmp_path_factory.mktemp("block")
+    a, b = tmp / "b1.nc", tmp / "b2.nc"
+    res = serial(HERE / "moving_block_2d.yaml", a, max_steps=150)
+    run(2, "run", HERE / "moving_block_2d.yaml", "-o", b, *cli(150))
+    return a, b, res.simulation.list_builds - 1
+
+
+def test_load_balance_follows_a_moving_block(moving_block):
     """The block drifts out of rank 0's slab: the imbalance passes 10 %, the slabs are refitted, and the
     run is still the serial one, with every particle kept."""
-    a, b = tmp_path / "b1.nc", tmp_path / "b2.nc"
-    serial(HERE / "moving_block_2d.yaml", a, max_steps=150)
-    run(2, "run", HERE / "moving_block_2d.yaml", "-o", b, *cli(150))
+    a, b, _ = moving_block
     assert_same_run(a, b)
     d, attrs = frames(b)
     assert attrs["mpi_rebalances"] >= 1 and attrs["mpi_migrations"] >= attrs["mpi_rebalances"]
@@ -214,3 +223,24 @@ def test_ranks_evaluate_the_serial_pairs_and_no_more_list_builds(tg_file, serial
     res = serial(tg_file, tmp_path / "again.nc")  # the serial run of the fixture, for its list builds
     in_loop = res.simulation.list_builds - 1  # the first list is built by ``initialise``, before the loop
     assert a2["mpi_migrations"] >= 2 and 1 <= a2["mpi_max_list_builds"] <= in_loop + 1, (a2["mpi_max_list_builds"], in_loop)
+
+
+def test_ranks_reuse_their_lists_as_the_serial_run(moving_block, tmp_path, monkeypatch):
+    """The block moves as a whole, so the particles' relative displacements stay far below the skin long
+    after the classic rule (the largest displacement) asks for a new list: the serial run's relative test
+    (sphframe/neighbours/validity.py) builds 3 lists in these 150 steps, the classic rule 15.  The ranks
+    run the same test on their owned and ghost rows and migrate together when one of them fails: at most
+    one build more than serial (the step-top prediction may come a step early; this case: as many), far
+    fewer than the classic rule (before: as many as it, one per migration), and every migration comes
+    with a build; the trajectories are the serial ones bit for bit."""
+    from sphframe.simulation import Simulation
+
+    a, b, relative = moving_block
+    monkeypatch.setattr(Simulation, "RELATIVE_LIST_TEST", False)
+    classic = serial(HERE / "moving_block_2d.yaml", tmp_path / "c.nc", max_steps=150).simulation.list_builds - 1
+    assert classic >= 3 * relative >= 3, (classic, relative)  # the case exercises the relative test
+    _, attrs = frames(b)
+    builds = attrs["mpi_max_list_builds"]
+    assert 1 <= builds <= relative + 1, (builds, relative, classic)
+    assert 1 <= attrs["mpi_migrations"] <= builds
+    assert_bitwise_same_run(a, b)
