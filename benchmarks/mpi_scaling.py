@@ -91,8 +91,10 @@ def one(n_side, ranks, steps, tmp, tree=None, throttle=False):
     """One run; its loop time, CPU time of all its processes and the file's mpi_* attributes."""
     out = Path(tmp) / f"tg_{n_side}_{ranks}.nc"
     load = load_average()
+    # with ``tree``, run from inside it: ``python -m`` puts the working directory first on sys.path, ahead of
+    # PYTHONPATH, so from this checkout its own sphframe would be imported instead of the tree's
     wall, cpu = timed(_cmd(n_side, ranks, steps, out), env=_env(tree, **(THROTTLE if throttle else {})),
-                      timeout=3600, cpu=True)
+                      timeout=3600, cpu=True, cwd=tree)
     return {"n_side": n_side, "ranks": ranks, "steps": steps, "process_wall_s": wall, "process_cpu_s": cpu,
             "load": load, "code": "baseline" if tree else "this tree", "throttle": throttle, **_attrs(out)}
 
@@ -131,7 +133,9 @@ def project(res, dim=3, ranks=64 * 64, per_node=64):
     doubles = bytes_per_ghost / 8
     b3 = 8 * (doubles + 2) if dim == 3 else bytes_per_ghost
     mig = max(x["mpi_migrations"] / x["steps"], 0.1)  # migrations per step (at least one per 10 steps)
-    W = 3.0 * 1.25  # halo width in particle spacings: support 3h (h = dx) x (1 + 0.25 skin)
+    # halo width in particle spacings, as measured (the unit square: dx = 1 / n_side): support 3h (h = dx)
+    # x (1 + halo skin), 3.75 with the skin 0.25 of the classic list rule, 5.475 with the relative test's 0.825
+    W = x["mpi_halo_width"] * x["n_side"]
     rows = []
     cases = ([(1e7, P, ("slabs",)) for P in (8, 16, 32, 64)] + [(1e7, P, ("cubes (RCB)",)) for P in (64, 256, 512, 1024)]
              + [(1e7, ranks, None), (5e4 * ranks, ranks, None)])
@@ -168,7 +172,8 @@ def project(res, dim=3, ranks=64 * 64, per_node=64):
     limits = (f"At N = 1e7 the halo equals the owned set (ghosts / owned = 1, where the loops over the ghosts "
               f"double the work) at P = {p_slab:.0f} ranks for slabs and P = {p_cube:.0f} ranks for RCB cubes "
               f"(a cube of {2 * W / (2 ** (1 / 3) - 1):.1f} spacings, {1e7 / p_cube:.3g} particles per rank).\n\n")
-    return (limits + f"Measured: {bytes_per_ghost:.0f} B per ghost per exchange (2D Taylor-Green; {b3:.0f} B in 3D), "
+    return (limits + f"Measured: halo width W = {W:.3g} particle spacings, "
+            f"{bytes_per_ghost:.0f} B per ghost per exchange (2D Taylor-Green; {b3:.0f} B in 3D), "
             f"{exchanges:g} exchange(s) per step, {mig:.2f} migrations per step (alltoall).\n\n" + md_table(head, rows))
 
 
