@@ -382,6 +382,8 @@ class Simulation:
         both run on the rank's rows, owned and ghosts (``Exchange.relative_lists``; the halo is wide
         enough for what the test allows, and the ranks migrate together when one's test fails)."""
         relative = self.RELATIVE_LIST_TEST and (self.exchange is None or self.exchange.relative_lists)
+        if relative and self.exchange is not None and self.exchange.list_kept(c, x):
+            return True  # the step top's test covers these positions (Exchange.list_kept)
         if not (relative and c.beyond_classic):
             d = _max_displacement(x, c.x0, self._box, self._pmask)
             if 2.0 * d < c.radius - cutoff:

@@ -170,6 +170,8 @@ class Exchange:
         self.width = self.cutoff * (1.0 + self.skin)
         self._loop_fields(sim)
         self._walls = [(b, copy.copy(b)) for b in sim.boundaries if b.count]
+        self._box, self._pmask = sim._box, sim._pmask
+        self._token, self._kept = 0, None  # the step tops, and the last one's kept lists (list_kept)
         self.stats = {"halo_exchanges": 0, "halo_messages": 0, "halo_bytes": 0, "halo_time_s": 0.0,
                       "migrations": 0, "migration_time_s": 0.0, "rebalances": 0, "ghosts": 0}
 
@@ -345,6 +347,7 @@ class Exchange:
         f = sim.fields
         x = f["x"]
         dt = sim.dt or 0.0
+        self._token += 1  # a new step top: the lists kept by the last one (list_kept) are tested again
         # (keyed by the cut-off, or ("half", cut-off) for the symmetric loops' lists: c.cutoff is the cut-off)
         lists = [(c.cutoff, c) for c in sim._lists.values() if c.radius > c.cutoff and c.x0.shape == x.shape]
         first = lists[0][1].x0 if lists and self.ALIGN_MIGRATION else x
@@ -390,10 +393,38 @@ class Exchange:
                 # ghosts' positions are those of the last halo exchange, drifted since), at the cut-off
                 # widened by twice the predicted drift: a pair that comes closer than ``cut`` by the
                 # evaluation is closer than that now
-                ok = list_still_valid(x, c.x0, sim._box, sim._pmask, cut + 2.0 * self.LIST_MARGIN * vdt, c.radius)
-                due = self.RELATIVE_VALID if ok else 1.0
+                margin = self.LIST_MARGIN * vdt
+                if list_still_valid(x, c.x0, sim._box, sim._pmask, cut + 2.0 * margin, c.radius):
+                    due = self.RELATIVE_VALID
+                    self._keep(c, x, margin)
+                else:
+                    due = 1.0
             best = max(best, due)
         return best
+
+    def _keep(self, c, x, margin) -> None:
+        """Remember that list ``c`` passed the relative test at the step top's positions ``x`` with the cut-off
+        widened by ``2 margin`` (for :meth:`list_kept`); the positions are copied once per step."""
+        if self._kept is None or self._kept[0] != self._token:
+            buf = self.__dict__.get("_x_top")
+            if buf is None or buf.shape != x.shape:
+                buf = self._x_top = np.empty_like(x)
+            np.copyto(buf, x)
+            self._kept = (self._token, buf, margin)
+        c.kept_at = self._token
+
+    def list_kept(self, c, x) -> bool:
+        """Called by ``Simulation._list_valid`` on ranks: whether this step top's relative test already shows
+        that list ``c`` holds every pair closer than its cut-off at positions ``x``: it passed at the step top
+        with the cut-off widened by ``2 margin``, and no particle has moved more than ``margin`` since (a pair
+        closer than the cut-off now was closer than that then).  Saves the test's second pass per step;
+        ``False`` leaves the decision to the test itself."""
+        k = self._kept
+        if k is None or getattr(c, "kept_at", None) != k[0] or k[1].shape != x.shape:
+            return False
+        from ..simulation import _max_displacement
+
+        return _max_displacement(x, k[1], self._box, self._pmask) <= k[2]
 
     #: what :meth:`_list_due` reports for a list the relative test keeps (below 1: not due)
     RELATIVE_VALID = 0.5
