@@ -33,7 +33,9 @@ every pair of the rank's rows.  The ranks decide together at the step top whethe
 prediction for its lists (the classic rule, then the relative test at a cut-off widened by the step's
 drift) travels in the step-top ``Allreduce`` (a global OR), and all ranks migrate, re-select their
 halos and rebuild when one of them expects a rebuild.  A prediction that errs (a list that fails at the
-evaluation after the step top kept it) costs that rank a local rebuild, never a wrong pair.
+evaluation after the step top kept it) costs that rank a local rebuild, never a wrong pair.  A list the
+step top's test kept is not tested again at the evaluation while no particle has moved more than the
+widening since (:meth:`Exchange.list_kept`), so a rank runs the test once per step, as a serial run.
 
 Migration.  Each owner computes its particles' new owners (rebalancing the slabs first when the
 imbalance exceeds :attr:`Exchange.REBALANCE`) and the ranks that need them as ghosts, and sends the
