@@ -4,8 +4,8 @@ with the serial error, naming the particle by its global id, exit code 3 (as the
 tests/mpi/throw_two_blocks_2d.yaml throws two blocks at a floor; the right one, owned by rank 1 alone
 (slabs along x, cut near x = 1.5, halo width 0.22, the block at x >= 1.9), goes through it at the first
 step.  Before, rank 1 raised alone, naming its local row, and rank 0 went on into the next collective
-(MPICH: ``Message truncated`` in an ``Allreduce``, exit 142).  The run is killed after 120 s, so a hang
-fails the test instead of blocking CI.
+(MPICH: ``Message truncated`` in an ``Allreduce``, exit 1, with a frame every step; with this test's frame
+settings it hung).  The run is killed after 120 s, so a hang fails the test instead of blocking CI.
 """
 import pytest
 
