@@ -66,7 +66,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import SimulationError
-from ..neighbours.validity import list_still_valid
+from ..neighbours.validity import SIDE_FACTOR, list_still_valid
 from .decomposition import RCB, Slabs, slab_axis
 from .gather import gather_full
 from .kernels import (merge_rows, owned_all_finite, owned_list_displacement, owned_max, owned_max_norm,
@@ -82,8 +82,6 @@ def relative_halo_skin(skin: float) -> float:
     ``s`` keeps the ghost sets valid while ``2 max|d| < s r_c`` (the classic argument: a particle farther than
     ``W = r_c (1 + s)`` at the migration is still farther than ``r_c``), so with ``s`` at least this value the
     halo never asks for a migration before the lists' own test does."""
-    from ..neighbours.validity import SIDE_FACTOR
-
     return SIDE_FACTOR * (1.0 + skin) - 1.0
 
 
