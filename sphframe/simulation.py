@@ -399,8 +399,9 @@ class Simulation:
 
     @staticmethod
     def half_list(lp) -> bool:
-        """Whether pair loop ``lp`` runs its symmetric variant now (it has one and one thread runs), and so
-        reads the half list (j > i) of its cut-off."""
+        """Whether pair loop ``lp`` runs a symmetric variant now (it has them, and
+        :func:`~sphframe.compile.runtime.symmetric_enabled`: the serial one on one thread, a threaded one on
+        several unless ``SPHFRAME_SYMMETRIC_THREADS=0``), and so reads the half list (j > i) of its cut-off."""
         return lp.symmetric and _symmetric_enabled()
 
     def neighbours_within(self, radius: float):
