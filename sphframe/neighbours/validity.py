@@ -249,38 +249,36 @@ def _pairs_bound(lo, hi, nc, periodic):
     return worst
 
 
-@njit(**JIT)
-def _still_valid(x, x0, box, periodic, cutoff, radius, dmax):
+def _tests(x0, box, periodic, cutoff, radius, dmax, ranges):
+    """Parts (a) and (b) of the test on the displacement ranges that ``ranges(nc, side, org)`` gives
+    (``lo, hi, d2max`` per cell of the grid of ``x0``): shared by the serial and the threaded test,
+    which differ only in that pass.  Python calling numba functions: a serial numba function that calls
+    a parallel one cannot be cached safely (numba issue #8578)."""
     a = radius * SIDE_FACTOR
     reach = a * (1.0 - MARGIN)
     if dmax >= 0.0 and not 2.0 * dmax * (1.0 + MARGIN) < reach - cutoff:  # (a), dmax known
         return False
     nc, side, org, total = _grid(x0, a, box, periodic)
-    if not total <= CELLS_PER_PARTICLE * x.shape[0] + CELLS_EXTRA:
+    if not total <= CELLS_PER_PARTICLE * x0.shape[0] + CELLS_EXTRA:
         return False
-    lo, hi, d2max = _displacement_ranges(x, x0, box, periodic, nc, side, org)
+    lo, hi, d2max = ranges(nc, side, org)
     if not 2.0 * math.sqrt(d2max) * (1.0 + MARGIN) < reach - cutoff:  # (a)
         return False
     worst = math.sqrt(_pairs_bound(lo, hi, nc, periodic))
     return worst * (1.0 + MARGIN) + MARGIN * radius < radius - cutoff  # (b)
+
+
+def _still_valid(x, x0, box, periodic, cutoff, radius, dmax):
+    """The test with the serial pass over the particles (:func:`_displacement_ranges`)."""
+    return _tests(x0, box, periodic, cutoff, radius, dmax,
+                  lambda nc, side, org: _displacement_ranges(x, x0, box, periodic, nc, side, org))
 
 
 def _still_valid_threaded(x, x0, box, periodic, cutoff, radius, dmax, nthreads):
-    """:func:`_still_valid` with the pass over the particles on threads
-    (:func:`_displacement_ranges_par`; called from Python, as numba cannot safely cache a serial
-    function that calls a parallel one, numba issue #8578): the same tests on the same values."""
-    a = radius * SIDE_FACTOR
-    reach = a * (1.0 - MARGIN)
-    if dmax >= 0.0 and not 2.0 * dmax * (1.0 + MARGIN) < reach - cutoff:  # (a), dmax known
-        return False
-    nc, side, org, total = _grid(x0, a, box, periodic)
-    if not total <= CELLS_PER_PARTICLE * x.shape[0] + CELLS_EXTRA:
-        return False
-    lo, hi, d2max = _displacement_ranges_par(x, x0, box, periodic, nc, side, org, nthreads)
-    if not 2.0 * math.sqrt(d2max) * (1.0 + MARGIN) < reach - cutoff:  # (a)
-        return False
-    worst = math.sqrt(_pairs_bound(lo, hi, nc, periodic))
-    return worst * (1.0 + MARGIN) + MARGIN * radius < radius - cutoff  # (b)
+    """The test with the pass over the particles on threads (:func:`_displacement_ranges_par`): the
+    same tests on the same values."""
+    return _tests(x0, box, periodic, cutoff, radius, dmax,
+                  lambda nc, side, org: _displacement_ranges_par(x, x0, box, periodic, nc, side, org, nthreads))
 
 
 #: below this many particles the test runs on one thread whatever the run's thread count
