@@ -148,16 +148,23 @@ def _ranges_rows(x, x0, box, periodic, nc, org, inv, i0, i1, lo, hi):
 
 
 @njit(**JIT)
+def _inverse_sides(side, nc):
+    """``1 / side`` per axis and the number of cells of the grid ``nc``."""
+    inv = np.empty(side.shape[0])
+    ncell = 1
+    for k in range(side.shape[0]):
+        inv[k] = 1.0 / side[k]
+        ncell *= nc[k]
+    return inv, ncell
+
+
+@njit(**JIT)
 def _displacement_ranges(x, x0, box, periodic, nc, side, org):
     """Per cell of ``x0`` (:func:`_cell_id`) and axis, the smallest and largest displacement
     component, and the largest squared displacement: ``(lo, hi, d2max)``, ``lo, hi`` arrays
     ``(cells, dim)``, ``inf, -inf`` in an empty cell."""
     n, dim = x.shape
-    inv = np.empty(dim)
-    ncell = 1
-    for k in range(dim):
-        inv[k] = 1.0 / side[k]
-        ncell *= nc[k]
+    inv, ncell = _inverse_sides(side, nc)
     lo = np.full((ncell, dim), np.inf)
     hi = np.full((ncell, dim), -np.inf)
     d2max = _ranges_rows(x, x0, box, periodic, nc, org, inv, 0, n, lo, hi)
@@ -171,11 +178,7 @@ def _displacement_ranges_par(x, x0, box, periodic, nc, side, org, nchunk):
     maxima are exact whatever the order, so the ranges and ``d2max`` are the serial ones (up to
     the sign of a zero range end, which the bound's differences and squares do not see)."""
     n, dim = x.shape
-    inv = np.empty(dim)
-    ncell = 1
-    for k in range(dim):
-        inv[k] = 1.0 / side[k]
-        ncell *= nc[k]
+    inv, ncell = _inverse_sides(side, nc)
     lo_t = np.full((nchunk, ncell, dim), np.inf)
     hi_t = np.full((nchunk, ncell, dim), -np.inf)
     d2_t = np.zeros(nchunk)
