@@ -157,18 +157,12 @@ def shifted_rows(sim):
 def apply_shift(f: dict, correct: bool, rows=None) -> None:
     """Move the particles by ``shift`` and (``correct``) carry v and rho along to first order; ``rows``:
     only those (default: all)."""
-    if rows is None:
-        dr = f["shift"]
-        if correct:
-            f["v"] += np.einsum("iab,ib->ia", f["shift_grad_v"], dr)
-            f["rho"] += np.einsum("ia,ia->i", f["shift_grad_rho"], dr)
-        f["x"] += dr
-        return
-    dr = f["shift"][rows]
+    r = slice(None) if rows is None else rows
+    dr = f["shift"][r]
     if correct:
-        f["v"][rows] += np.einsum("iab,ib->ia", f["shift_grad_v"][rows], dr)
-        f["rho"][rows] += np.einsum("ia,ia->i", f["shift_grad_rho"][rows], dr)
-    f["x"][rows] += dr
+        f["v"][r] += np.einsum("iab,ib->ia", f["shift_grad_v"][r], dr)
+        f["rho"][r] += np.einsum("ia,ia->i", f["shift_grad_rho"][r], dr)
+    f["x"][r] += dr
 
 
 class ParticleShifting(_Shifting, Term):
