@@ -4,9 +4,14 @@
 # number We = rho U^2 D / sigma, sigma = 3.27 the model's slab value) and x, and the `collision` metric
 # (sphframe.analysis.collision.classify_history) classifies the whole trajectory, sampled every 0.5:
 # coalescence, reflexive, stretching or lateral separation (from the pinch-off), no merge, or undetermined
-# while the outcome has not held for the settle time 60; with the fragments' offsets along and across the axis.  The centres, velocities and
-# end time below are those of one case (We = 2, x = 0.5: U = 0.5024, centres sqrt((D + 3)^2 - b^2) apart
-# along x); the study overrides them.  First form the drop (writes drop16.nc):
+# while the outcome has not held for the settle time (collision.SETTLE_TIME); with the fragments' offsets along
+# and across the axis.  With that metric every case runs until its outcome has settled (checked at every output
+# time, every 5), so its end time follows from its trajectory; run.end_time (150) is the longest a case may run.
+# The 42 cells of the map are one study dimension, scenarios/studies/collision_map_cells.yaml:
+#   sphframe study scenarios/binary_collision_map.yaml --metric collision --workers 2 \
+#       --vary @scenarios/studies/collision_map_cells.yaml -o map42_study.nc
+# The centres and velocities below are those of one case (We = 2, x = 0.5: U = 0.5024, centres
+# sqrt((D + 3)^2 - b^2) apart along x); the study overrides them.  First form the drop (writes drop16.nc):
 #   sphframe run scenarios/drop_formation.yaml -o drop16.nc --set particles.0.initial_condition.n_per_side=16 \
 #       --set particles.0.initial_condition.side=11.25 --set run.end_time=150 --set output.every=10
 # The physics is that of binary_collision.yaml except the energy equation's pressure work (pressure_work: own,
@@ -35,5 +40,5 @@ terms:
   - {name: heat_conduction, conductivity: 5.0}
   - {name: artificial_stress, epsilon: 0.3, exponent: 4, work: dissipative}
 integrator: {name: leapfrog, dt: {cfl: 0.2, force: 0.14142}}
-run: {end_time: 79.9}
+run: {end_time: 150.0}  # the study's bound: the collision metric stops a case once its outcome has settled
 output: {path: binary_collision_map.nc, every: 5.0, fields: [rho, T, v]}

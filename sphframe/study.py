@@ -32,6 +32,7 @@ from typing import Callable
 
 import numpy as np
 
+from .analysis.collision import SETTLE_TIME
 from .errors import ScenarioError
 
 # -- metrics ---------------------------------------------------------------------------------------------
@@ -54,9 +55,19 @@ class Metric:
     #: ``progress`` callback) whose record the metric function then takes as a second argument (a
     #: time history, e.g. the dam-break front); None: the metric sees the final state only
     observer: str | None = None
+    #: "module:function" ``(sim, observer, max_steps) -> RunStats`` that runs the case instead of
+    #: ``sim.run(max_steps=..., progress=observer)`` (e.g. until a collision's outcome has settled, with
+    #: ``run.end_time`` as the bound); None: one run to the scenario's end
+    runner: str | None = None
 
     def make_observer(self, sim):
         return None if self.observer is None else _function(self.observer)(sim)
+
+    def run(self, sim, observer=None, max_steps=None):
+        """Run the case: the metric's ``runner``, else ``sim.run`` with the observer as its progress."""
+        if self.runner is None:
+            return sim.run(max_steps=max_steps, progress=observer)
+        return _function(self.runner)(sim, observer, max_steps)
 
     def compute(self, sim, observer=None) -> dict:
         if self.function is None:
@@ -100,13 +111,16 @@ METRICS: dict[str, Metric] = {
     "collision": Metric(
         "collision", "sphframe.analysis.collision:collision_metric",
         ("outcome", "settled", "provisional", "t_settled", "held", "t_merge", "merges", "pinch_offs", "t_pinch",
-         "separation", "across", "angle", "last_frame_outcome", "end_separation", "end_across", "receding", "n_fragments"),
+         "separation", "across", "angle", "last_frame_outcome", "end_separation", "end_across", "receding", "n_fragments", "a_share", "other_events",
+         "ekin_start", "ekin_impact", "ekin_compressed", "t_compressed", "ekin_rebound", "t_rebound"),
         "outcome", "binary drop collision, classified from its whole trajectory (sampled every 0.5): 0 coalescence, "
         "1 reflexive separation, 2 stretching separation, 3 lateral separation (across the impact axis), 4 no merge, "
-        "5 undetermined (the last outcome held less than the settle time, 60); merge and pinch-off events, the "
-        "offsets at the deciding pinch-off, the last frame's own class "
-        "(sphframe.analysis.collision.collision_metric); choose it with --metric collision",
-        observer="sphframe.analysis.collision:collision_tracker"),
+        f"5 undetermined (the last outcome held less than the settle time, {SETTLE_TIME:g}); each case runs until its "
+        "outcome has settled (checked at every output time; run.end_time is the longest it may run); merge and "
+        "pinch-off events, the offsets at the deciding pinch-off, the last frame's own class "
+        "(sphframe.analysis.collision.collision_metric, run_until_settled); choose it with --metric collision",
+        observer="sphframe.analysis.collision:collision_tracker",
+        runner="sphframe.analysis.collision:run_until_settled"),
     "dam_break_front": Metric(
         "dam_break_front", "sphframe.analysis.dam_break:martin_moyce_front_metric",
         ("front_error_max", "front_error_rms", "front_error_mean", "front_points"), "front_error_rms",
@@ -151,7 +165,7 @@ LONG_NAMES = {
     "error": "why the case failed (empty when it ran)",
     "outcome": "collision outcome from the whole trajectory: 0 coalescence, 1 reflexive separation, 2 stretching "
                "separation, 3 lateral separation, 4 no merge, 5 undetermined (not settled)",
-    "settled": "1 when the last provisional outcome held for at least the settle time (60) up to the end",
+    "settled": f"1 when the last provisional outcome held for at least the settle time ({SETTLE_TIME:g}) up to the end",
     "provisional": "outcome code the last frame points to, settled or not (NaN: the drops still approach)",
     "t_settled": "time at which the outcome had held for the settle time (NaN: not settled)",
     "held": "how long the last provisional outcome had held at the end",
@@ -166,6 +180,18 @@ LONG_NAMES = {
               "(signed, 2D: +90 degrees)",
     "angle": "at the deciding pinch-off: angle of the fragments' offset off the impact axis, degrees",
     "last_frame_outcome": "the one-frame classification of the last state (0-3, as outcome)",
+    "a_share": "at the deciding pinch-off: the fraction of drop A's fragment that is A's particles (1: the drops "
+               "came apart whole, 0.5: half of each)",
+    "other_events": "number of break-up and join events (between two or more bodies)",
+    "ekin_start": "kinetic energy of both drops in their centre-of-mass frame at the start",
+    "ekin_impact": "its largest value up to 2.5 after the first merge (the approach's peak; the cohesion speeds the "
+                   "drops up)",
+    "ekin_compressed": "its first minimum within 30 after the first merge that is the smallest sample within 2.5 on "
+                       "either side (the most compressed state)",
+    "t_compressed": "time of ekin_compressed",
+    "ekin_rebound": "its first maximum within 30 after ekin_compressed, the largest sample within 2.5 on either side "
+                    "(the re-extension)",
+    "t_rebound": "time of ekin_rebound",
     "end_separation": "separation of the two largest fragments along the relative velocity at the end",
     "end_across": "their offset across the relative velocity at the end",
     "receding": "1 when the two largest fragments move apart at the end",
@@ -246,9 +272,12 @@ def split_top_level(text: str) -> list[str]:
 
 
 def parse_vary(text: str) -> Vary:
-    """``KEY=V1,V2`` or ``KEY1,KEY2=[V1,W1],[V2,W2]`` -> :class:`Vary` (values parsed as YAML)."""
+    """``KEY=V1,V2`` or ``KEY1,KEY2=[V1,W1],[V2,W2]`` -> :class:`Vary` (values parsed as YAML); ``@FILE``:
+    the dimension from a YAML file (:func:`vary_from_file`)."""
     from .scenario.load import parse_yaml
 
+    if text.startswith("@"):
+        return vary_from_file(text[1:])
     if "=" not in text:
         raise ScenarioError(f"--vary '{text}' must look like KEY=V1,V2,... "
                             "(e.g. kernel.name=quintic_spline,wendland_c2)", path="--vary")
@@ -277,6 +306,56 @@ def parse_vary(text: str) -> Vary:
     if len(set(json.dumps(v, sort_keys=True) for v in values)) != len(values):
         raise ScenarioError(f"--vary '{text}' gives a value twice", path="--vary")
     return Vary(keys, values)
+
+
+def vary_from_file(path: str) -> Vary:
+    """One study dimension from a YAML file (``--vary @FILE``): a mapping with ``keys`` (the dotted keys that
+    change together) and ``values`` (one list per case, one value per key), e.g. the cells of a map that is
+    not a cartesian product::
+
+        keys: [particles.0.initial_condition.velocity, terms.2.shear_viscosity]
+        values:
+          - [[0.1256, 0.0], 1.0]
+          - [[0.5024, 0.0], 0.3]
+
+    The values are checked as those of ``--vary KEY1,KEY2=[V1,W1],...``."""
+    import yaml
+
+    where = f"--vary @{path}"
+    try:
+        with open(path) as fh:
+            doc = yaml.safe_load(fh)
+    except OSError as exc:
+        raise ScenarioError(f"{where}: cannot read the file ({exc.strerror or exc})", path="--vary") from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{where}: the file is not valid YAML ({exc})", path="--vary") from None
+    if not isinstance(doc, dict) or set(doc) - {"keys", "values"} or not {"keys", "values"} <= set(doc):
+        raise ScenarioError(f"{where}: the file must be a mapping with exactly two entries, 'keys' (a list of dotted "
+                            f"keys) and 'values' (one list of values per case)", path="--vary")
+    keys, values = doc["keys"], doc["values"]
+    if not isinstance(keys, list) or not keys or not all(isinstance(k, str) for k in keys):
+        raise ScenarioError(f"{where}: 'keys' must be a non-empty list of dotted keys such as "
+                            f"terms.2.shear_viscosity", path="--vary")
+    if not isinstance(values, list) or not values:
+        raise ScenarioError(f"{where}: 'values' must be a non-empty list (one entry per case)", path="--vary")
+    for k in keys:
+        if not k or any(p == "" for p in k.split(".")):
+            raise ScenarioError(f"{where}: '{k}' is not a dotted key such as kernel.name", path="--vary")
+    if len(set(keys)) != len(keys):
+        raise ScenarioError(f"{where}: 'keys' names a key twice", path="--vary")
+    rows = []
+    for j, v in enumerate(values):
+        if len(keys) == 1 and not (isinstance(v, list) and len(v) == 1):
+            v = [v]
+        if not isinstance(v, list) or len(v) != len(keys):
+            raise ScenarioError(f"{where}: values[{j}] must be a list of {len(keys)} values, one per key of 'keys'; "
+                                f"got {json.dumps(v)}", path="--vary")
+        rows.append(tuple(v))
+    dup = [j for j, r in enumerate(rows) if json.dumps(r, sort_keys=True) in
+           {json.dumps(q, sort_keys=True) for q in rows[:j]}]
+    if dup:
+        raise ScenarioError(f"{where}: values[{dup[0]}] repeats an earlier case", path="--vary")
+    return Vary(list(keys), rows)
 
 
 #: names the dataset uses itself (a varied key's short name must avoid them)
@@ -342,7 +421,7 @@ def run_case(spec: dict) -> dict:
             sim.stats.evaluations = sim.stats.pair_interactions = 0
         metric = METRICS[spec["metric"]]
         obs = metric.make_observer(sim)
-        st = sim.run(max_steps=spec.get("max_steps"), progress=obs)
+        st = metric.run(sim, obs, spec.get("max_steps"))
         a = st.as_attrs(sim.n)
         out.update(wall_time=st.wall_time, loop_time=st.loop_time, steps=st.steps, sim_time=sim.time,
                    pair_interactions=st.pair_interactions, particle_steps_per_s=a["run_particle_steps_per_s"],
@@ -512,7 +591,7 @@ def run_study(scenario_path: str, varies: list, repeat: int = 1, sets=(), metric
         from .parallel.study import mpiexec_command
 
         mpiexec_command(ranks)  # no launcher: one clear error before any case
-        if m.observer is not None:  # its record is made in the run's own process, which an MPI job is not
+        if m.observer is not None or m.runner is not None:  # its record (its run) is made in the run's own process, which an MPI job is not
             raise ScenarioError(f"the metric '{m.name}' follows the run step by step and cannot be taken from an "
                                 f"MPI job; leave --ranks out, or choose another metric", path="--ranks")
         for s in specs:

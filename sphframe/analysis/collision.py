@@ -62,9 +62,9 @@ nothing changes later.
 """
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from .drops import clusters
+import numpy as np
 
 #: outcome names and the numeric codes a study records
 OUTCOMES = {"coalescence": 0, "reflexive_separation": 1, "stretching_separation": 2, "lateral_separation": 3,
@@ -85,6 +85,8 @@ def classify_collision(x, v, m, in_a, u_rel, link, min_fraction=0.1):
     """
     x, v, m = np.asarray(x, float), np.asarray(v, float), np.asarray(m, float)
     in_a = np.asarray(in_a, bool)
+    from .drops import clusters  # here, so that importing this module (SETTLE_TIME) does not load numba
+
     labels = clusters(x, link)
     counts = np.bincount(labels)
     big = np.flatnonzero(counts >= min_fraction * len(x))
@@ -125,6 +127,8 @@ def frame_bodies(x, v, m, in_a, link, min_fraction=0.1) -> list:
     (particles), ``n_a`` (of them drop A's), ``mass``, ``cm`` and ``v`` (centre of mass and its velocity)."""
     x, v, m = np.asarray(x, float), np.asarray(v, float), np.asarray(m, float)
     in_a = np.asarray(in_a, bool)
+    from .drops import clusters
+
     labels = clusters(x, link)
     counts = np.bincount(labels)
     big = np.flatnonzero(counts >= min_fraction * len(x))
@@ -232,7 +236,7 @@ class CollisionTracker:
 
     def __init__(self, sim=None, every=0.5, link=None, min_fraction=0.1, u_rel=None, in_a=None):
         self.every, self.min_fraction = float(every), float(min_fraction)
-        self.times, self.frames = [], []
+        self.times, self.frames, self.ekin = [], [], []
         self.link, self.u_rel, self.in_a, self.sel = link, u_rel, in_a, None
         self._next = -np.inf
         if sim is not None:
@@ -276,12 +280,54 @@ class CollisionTracker:
             self(sim)
 
     def record(self, t, x, v, m) -> None:
+        """One sample: the bodies of the frame, and the kinetic energy of both drops in their centre-of-mass
+        frame, :math:`E_k = \\tfrac12\\sum_i m_i |\\mathbf v_i - \\mathbf v_{cm}|^2` (``ekin``)."""
         self.times.append(float(t))
         self.frames.append(frame_bodies(x, v, m, self.in_a, self.link, self.min_fraction))
+        m = np.asarray(m, float)
+        dv = np.asarray(v, float) - (m[:, None] * v).sum(0) / m.sum()
+        self.ekin.append(0.5 * float((m[:, None] * dv * dv).sum()))
         self._next = float(t) + self.every * (1.0 - 1e-9)
 
     def result(self, settle_time=SETTLE_TIME) -> dict:
         return classify_history(self.times, self.frames, self.u_rel, settle_time)
+
+
+def run_until_settled(sim, tracker, max_steps=None, settle_time=None, chunk=None):
+    """Run a two-drop collision until its outcome has settled (the ``collision`` study metric's runner).
+
+    The run advances in chunks that end on the scenario's output times (``chunk``, default
+    ``output.every``, else 5), the times where its steps land anyway (:meth:`Simulation.run` shortens the
+    step to each output time), so the trajectory is the same as that of one run to the same time.  After
+    each chunk the present state is recorded in ``tracker`` (a :class:`CollisionTracker`, which also samples
+    during the chunk as the run's ``progress``) and the trajectory is classified
+    (:func:`classify_history`); the run stops at the first chunk end at which the outcome has held for
+    ``settle_time`` (default :data:`SETTLE_TIME`, read when called), or at ``run.end_time`` (the longest a
+    case may run; then the outcome may be ``undetermined``), or after ``max_steps`` steps in all (default
+    ``run.max_steps``).  So a case's end time follows from its trajectory: for the map it is
+    t_settled rounded up to the next output time.  Returns the run's :class:`~sphframe.simulation.RunStats`
+    (accumulated over the chunks)."""
+    settle = SETTLE_TIME if settle_time is None else float(settle_time)
+    run, out = sim.scenario.run, sim.scenario.output
+    end = run.end_time
+    limit = run.max_steps if max_steps is None else max_steps
+    if end is None:  # no end time to bound the run: one run as without a runner
+        return sim.run(max_steps=limit, progress=tracker)
+    every = float(chunk or out.every or 5.0)
+    s0 = sim.stats.steps
+    k = math.floor(sim.time / every + 1e-9)
+    while True:
+        k += 1
+        left = None if limit is None else int(limit) - (sim.stats.steps - s0)
+        if left is not None and left <= 0:
+            break
+        sim.run(end_time=min(float(end), k * every), max_steps=left, progress=tracker)
+        tracker.record_now(sim)
+        if classify_history(tracker.times, tracker.frames, tracker.u_rel, settle)["settled"]:
+            break
+        if sim.time >= float(end) * (1 - 1e-12):
+            break
+    return sim.stats
 
 
 def collision_tracker(sim) -> CollisionTracker:
@@ -335,6 +381,43 @@ def _initial_relative_velocity(sim, oa, na, ob, nb):
     return u_rel
 
 
+def impact_energies(times, ekin, t_merge, window=30.0, half_width=2.5) -> dict:
+    r"""The kinetic energy budget of the impact, from a tracker's samples of :math:`E_k` (the drops' kinetic
+    energy in their centre-of-mass frame; the long-range cohesion speeds the drops up before they touch):
+    ``ekin_start`` (the first sample); ``ekin_impact``, the largest :math:`E_k` up to the first merge
+    ``t_merge`` + ``half_width`` (the approach's peak); ``ekin_compressed``, the first minimum after the
+    merge (within ``window``) that is the smallest sample within ``half_width`` on either side (so that the
+    sampling's small wiggles do not count): the most compressed state, where the kinetic energy of the
+    approach has gone into surface energy, internal energy and heat; ``t_compressed``; ``ekin_rebound``,
+    the first such maximum after it (within ``window``): the re-extension, which the surface tension drives;
+    ``t_rebound``.  NaN where there is no merge or no such extremum.  ``ekin_rebound / ekin_impact`` is the
+    share of the impact's kinetic energy that it gives back as motion; an inviscid balance (Ashgriz & Poo
+    1990) compares such a kinetic energy with the surface energy to decide on a separation."""
+    nan = float("nan")
+    out = {"ekin_start": float(ekin[0]) if len(ekin) else nan, "ekin_impact": nan, "ekin_compressed": nan,
+           "t_compressed": nan, "ekin_rebound": nan, "t_rebound": nan}
+    t, e = np.asarray(times, float), np.asarray(ekin, float)
+    if len(e) < 3 or not np.isfinite(t_merge):
+        return out
+    out["ekin_impact"] = float(e[t <= t_merge + half_width].max())
+
+    def extremum(after, sign):  # the first sample after `after` (within window) that is the extreme of its +-half_width
+        for k in np.flatnonzero((t > after) & (t <= after + window)):
+            near = e[(t >= t[k] - half_width) & (t <= t[k] + half_width)]
+            if t[k] + half_width <= t[-1] and sign * e[k] >= (sign * near).max():
+                return k
+        return None
+
+    k1 = extremum(t_merge, -1.0)
+    if k1 is None:
+        return out
+    out.update(ekin_compressed=float(e[k1]), t_compressed=float(t[k1]))
+    k2 = extremum(t[k1], 1.0)
+    if k2 is not None:
+        out.update(ekin_rebound=float(e[k2]), t_rebound=float(t[k2]))
+    return out
+
+
 def collision_metric(sim, tracker=None) -> dict:
     """Study metric (``sphframe study --metric collision``): classify a finished two-group collision run
     from its whole trajectory (:class:`CollisionTracker`, sampled every 0.5 during the run, plus the last
@@ -359,7 +442,9 @@ def collision_metric(sim, tracker=None) -> dict:
                               tracker.u_rel, link=tracker.link, min_fraction=tracker.min_fraction)
     pinch = r["pinch"] or {}
     nan = float("nan")
-    return {"outcome": float(r["code"]), "settled": float(r["settled"]),
+    en = impact_energies(tracker.times, tracker.ekin, r["t_first_merge"])
+    return {**en, "a_share": pinch.get("a_share", nan),
+            "other_events": float(sum(e["kind"] in ("break_up", "join") for e in r["events"])),"outcome": float(r["code"]), "settled": float(r["settled"]),
             "provisional": float(OUTCOMES[r["provisional"]]) if r["provisional"] in OUTCOMES else nan,
             "t_settled": r["t_settled"], "held": r["held"], "t_merge": r["t_first_merge"],
             "merges": float(r["n_merges"]), "pinch_offs": float(r["n_pinch_offs"]),
@@ -415,32 +500,45 @@ def ashgriz_poo_stretching_we(x, size_ratio=1.0):
         return num / den
 
 
-def study_points(study, D, sigma, rho):
-    """From a ``sphframe study --metric collision`` dataset whose varied keys are the two groups'
-    ``velocity`` (with the end time) and ``center``: per case ``(We, x, outcome code, label, panel)`` with
-    :math:`We = \\rho U^2 D/\\sigma` (U = |u_A - u_B|) and :math:`x = b/D` (b = the centres' offset
-    across the motion).  Any further varied key (e.g. ``terms.2.shear_viscosity``) gives one case per
-    value; ``panel`` names those values (``"terms.2.shear_viscosity=0.3"``, several joined by ``", "``;
-    ``""`` when the study varies nothing else), so a map can be drawn per value."""
+def study_cases(study):
+    """The cases of a study dataset, one dict per case (repeat 0): the index ``sel`` (for ``isel``) and the value
+    of every coordinate along the varied dimensions (``values``: the dimension coordinates and the coordinates
+    of keys that change with them, e.g. the 42 cells of ``--vary @scenarios/studies/collision_map_cells.yaml``)."""
     import itertools
-    import json
 
     vdims = [d for d in study["outcome"].dims if d != "repeat"]
-    vel = [d for d in vdims if "velocity" in d][0]
-    cen = [d for d in vdims if "center" in d][0]
-    extra = [d for d in vdims if d not in (vel, cen)]
+    coords = [c for c in study.coords if c != "repeat" and study[c].dims and set(study[c].dims) <= set(vdims)]
+    out = []
+    for combo in itertools.product(*[range(study.sizes[d]) for d in vdims]):
+        sel = dict(zip(vdims, combo))
+        vals = {c: study[c].isel({d: sel[d] for d in study[c].dims}).values.item() for c in coords}
+        out.append({"sel": {**sel, "repeat": 0} if "repeat" in study["outcome"].dims else sel, "values": vals})
+    return out
+
+
+def study_points(study, D, sigma, rho):
+    """From a ``sphframe study --metric collision`` dataset whose varied keys include the first group's
+    ``velocity`` and ``center`` (coordinates named ``velocity`` and ``center``; the second group moves and
+    sits opposite): per case ``(We, x, outcome code, label, panel)`` with :math:`We = \\rho U^2 D/\\sigma`
+    (U = 2|u_A|, the relative velocity) and :math:`x = b/D` (b = twice A's centre's offset across the motion).
+    The keys may be separate dimensions (a cartesian product) or change together along one dimension (the
+    map's cells).  Every other varied key (e.g. ``terms.2.shear_viscosity``; not the second group's keys nor
+    ``run.end_time``) names the case's ``panel`` (``"shear_viscosity=0.3"``, several joined by ``", "``;
+    ``""`` when the study varies nothing else), so a map can be drawn per value."""
+    import json
+
     pts = []
-    for combo in itertools.product(*[range(study.sizes[d]) for d in extra]):
-        sel = dict(zip(extra, combo))
-        panel = ", ".join(f"{d}={study[d].values[k]}" for d, k in sel.items())
-        for i, vtxt in enumerate(study[vel].values):
-            va = np.asarray(json.loads(str(vtxt)), float)
-            U = 2.0 * float(np.linalg.norm(va))  # the groups move with opposite velocities
-            for j, ctxt in enumerate(study[cen].values):
-                ca = np.asarray(json.loads(str(ctxt)), float)
-                b = 2.0 * abs(float(ca[1]))
-                code = float(study["outcome"].isel({vel: i, cen: j, "repeat": 0, **sel}))
-                pts.append((rho * U * U * D / sigma, b / D, code, f"U={U:.3g}", panel))
+    for case in study_cases(study):
+        vals = case["values"]
+        va = np.asarray(json.loads(str(vals["velocity"])), float)
+        ca = np.asarray(json.loads(str(vals["center"])), float)
+        U = 2.0 * float(np.linalg.norm(va))  # the groups move with opposite velocities
+        u = va / np.linalg.norm(va)
+        b = 2.0 * abs(float(ca @ np.array([-u[1], u[0]]))) if len(u) == 2 else 2.0 * float(np.linalg.norm(ca - (ca @ u) * u))
+        panel = ", ".join(f"{c}={v}" for c, v in vals.items()
+                          if not any(w in c for w in ("velocity", "center", "end_time")))
+        code = float(study["outcome"].isel(case["sel"]))
+        pts.append((rho * U * U * D / sigma, b / D, code, f"U={U:.3g}", panel))
     return pts
 
 
