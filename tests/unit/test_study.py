@@ -164,3 +164,33 @@ def test_every_case_failing_exits_3(tmp_path):
     res = invoke("study", TG, "--vary", "kernel.name=nope1,nope2", "--no-dask", "-q", "-o", tmp_path / "s.nc")
     assert res.exit_code == 3 and "every case failed" in res.output
     assert (tmp_path / "s.nc").exists()  # the record of what failed is still written
+
+
+# -- --vary @FILE: one dimension whose keys change together, read from a YAML file ------------------------------
+def test_vary_from_a_file_is_the_command_line_form(tmp_path):
+    f = tmp_path / "cells.yaml"
+    f.write_text("keys: [particles.0.initial_condition.n_per_side, kernel.h]\nvalues:\n  - [10, 0.1]\n  - [14, 0.0714285714]\n")
+    v = st.parse_vary(f"@{f}")
+    w = st.parse_vary(RES)
+    assert v.keys == w.keys and v.values == w.values == [(10, 0.1), (14, 0.0714285714)]
+    one = tmp_path / "one.yaml"
+    one.write_text("keys: [kernel.name]\nvalues: [quintic_spline, [wendland_c2]]\n")
+    assert st.parse_vary(f"@{one}").values == [("quintic_spline",), ("wendland_c2",)]
+
+
+@pytest.mark.parametrize("text, message", [
+    (None, "cannot read the file"),
+    ("keys: [kernel.name\n", "not valid YAML"),
+    ("values: [[1]]\n", "exactly two entries, 'keys'"),
+    ("keys: [kernel.h, kernel.name]\nvalues:\n  - [0.1, a]\n  - [0.2]\n", "values[1] must be a list of 2 values"),
+    ("keys: [kernel.h]\nvalues: [0.1, 0.1]\n", "values[1] repeats an earlier case"),
+    ("keys: [kernel..h]\nvalues: [0.1]\n", "'kernel..h' is not a dotted key"),
+])
+def test_a_bad_vary_file_is_a_user_error(text, message, tmp_path):
+    f = tmp_path / "cells.yaml"
+    if text is not None:
+        f.write_text(text)
+    res = invoke("study", TG, "--vary", f"@{f}", "--no-dask", "-o", tmp_path / "s.nc")
+    assert res.exit_code == 2, res.output
+    assert message in res.output and f"--vary @{f}" in res.output and "Traceback" not in res.output
+    assert not (tmp_path / "s.nc").exists()
