@@ -10,7 +10,11 @@ message and NaN numbers; the others go on.
 ``--vary KEY=V1,V2,...`` varies one dotted key (the values are YAML: ``20``, ``0.05``,
 ``wendland_c2``, ``[1, 2]``; commas inside brackets do not split).  Keys that must change
 together form one dimension: ``--vary 'KEY1,KEY2=[V1,W1],[V2,W2]'`` (for example the number of
-particles and the smoothing length, so that h/dx stays fixed).
+particles and the smoothing length, so that h/dx stays fixed).  ``--vary @FILE`` reads such a dimension
+from a YAML file (``keys`` and ``values``, :func:`vary_from_file`): a grid that is not a cartesian
+product, e.g. the 42 cells of the collision-outcome map.  A metric may also say how its case runs
+(:attr:`Metric.runner`): the ``collision`` metric runs each case until its outcome has settled, so the
+case's end time follows from its trajectory, with ``run.end_time`` as the bound.
 
 Cases run as tasks on Dask distributed (an optional dependency, ``pip install 'sphframe[study]'``):
 a local cluster of single-threaded worker processes by default, or an existing scheduler

@@ -632,7 +632,8 @@ def capillary(
 def study(
     scenario: str = typer.Argument(..., help="scenario YAML file"),
     vary: List[str] = typer.Option([], "--vary", help="KEY=V1,V2,... (values as YAML); keys that change together: "
-                                   "'K1,K2=[V1,W1],[V2,W2]'. Repeat for more dimensions (cartesian product)"),
+                                   "'K1,K2=[V1,W1],[V2,W2]'; @FILE: one dimension from a YAML file with 'keys' and 'values'. "
+                                   "Repeat for more dimensions (cartesian product)"),
     set_: List[str] = typer.Option([], "--set", help="fixed override for every case: KEY=VALUE"),
     repeat: int = typer.Option(1, "--repeat", help="run each combination this many times (timing spread)"),
     output: Optional[str] = typer.Option(None, "-o", "--output", help="netCDF file for the study dataset "
