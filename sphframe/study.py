@@ -187,14 +187,14 @@ LONG_NAMES = {
     "a_share": "at the deciding pinch-off: the fraction of drop A's fragment that is A's particles (1: the drops "
                "came apart whole, 0.5: half of each)",
     "other_events": "number of break-up and join events (between two or more bodies)",
-    "ekin_start": "kinetic energy of both drops in their centre-of-mass frame at the start",
+    "ekin_start": "kinetic energy of the bodies' particles (vapour left out) in their centre-of-mass frame at the start",
     "ekin_impact": "its largest value up to 2.5 after the first merge (the approach's peak; the cohesion speeds the "
                    "drops up)",
-    "ekin_compressed": "its first minimum within 30 after the first merge that is the smallest sample within 2.5 on "
-                       "either side (the most compressed state)",
+    "ekin_compressed": f"its first minimum within {SETTLE_TIME:g} after the first merge that is the smallest sample "
+                       "within 2.5 on either side (the most compressed state)",
     "t_compressed": "time of ekin_compressed",
-    "ekin_rebound": "its first maximum within 30 after ekin_compressed, the largest sample within 2.5 on either side "
-                    "(the re-extension)",
+    "ekin_rebound": f"its first maximum within {SETTLE_TIME:g} after ekin_compressed, the largest sample within 2.5 "
+                    "on either side (the re-extension)",
     "t_rebound": "time of ekin_rebound",
     "end_separation": "separation of the two largest fragments along the relative velocity at the end",
     "end_across": "their offset across the relative velocity at the end",

@@ -124,7 +124,9 @@ def classify_collision(x, v, m, in_a, u_rel, link, min_fraction=0.1):
 def frame_bodies(x, v, m, in_a, link, min_fraction=0.1) -> list:
     """The bodies of one frame, largest first: the connected components of the graph linking particles
     closer than ``link`` with at least ``min_fraction`` of the particles.  Each is a dict: ``n``
-    (particles), ``n_a`` (of them drop A's), ``mass``, ``cm`` and ``v`` (centre of mass and its velocity)."""
+    (particles), ``n_a`` (of them drop A's), ``mass``, ``cm`` and ``v`` (centre of mass and its velocity),
+    ``ekin`` (the kinetic energy of its particles about its centre of mass, :math:`\\tfrac12\\sum m|\\mathbf v -
+    \\mathbf v_{cm}|^2`)."""
     x, v, m = np.asarray(x, float), np.asarray(v, float), np.asarray(m, float)
     in_a = np.asarray(in_a, bool)
     from .drops import clusters
@@ -137,8 +139,10 @@ def frame_bodies(x, v, m, in_a, link, min_fraction=0.1) -> list:
     for b in big:
         sel = labels == b
         M = float(m[sel].sum())
+        vb = (m[sel, None] * v[sel]).sum(0) / M
         out.append({"n": int(sel.sum()), "n_a": int(in_a[sel].sum()), "mass": M,
-                    "cm": (m[sel, None] * x[sel]).sum(0) / M, "v": (m[sel, None] * v[sel]).sum(0) / M})
+                    "cm": (m[sel, None] * x[sel]).sum(0) / M, "v": vb,
+                    "ekin": 0.5 * float((m[sel, None] * (v[sel] - vb) ** 2).sum())})
     return out
 
 
@@ -280,13 +284,19 @@ class CollisionTracker:
             self(sim)
 
     def record(self, t, x, v, m) -> None:
-        """One sample: the bodies of the frame, and the kinetic energy of both drops in their centre-of-mass
-        frame, :math:`E_k = \\tfrac12\\sum_i m_i |\\mathbf v_i - \\mathbf v_{cm}|^2` (``ekin``)."""
+        """One sample: the bodies of the frame, and the kinetic energy of their particles in the bodies'
+        centre-of-mass frame (``ekin``: each body's own :func:`frame_bodies` ``ekin`` plus
+        :math:`\\tfrac12 M_b|\\mathbf v_b - \\mathbf v_{cm}|^2`; vapour and fragments under ``min_fraction``, which
+        fly off fast, are left out)."""
         self.times.append(float(t))
-        self.frames.append(frame_bodies(x, v, m, self.in_a, self.link, self.min_fraction))
-        m = np.asarray(m, float)
-        dv = np.asarray(v, float) - (m[:, None] * v).sum(0) / m.sum()
-        self.ekin.append(0.5 * float((m[:, None] * dv * dv).sum()))
+        bodies = frame_bodies(x, v, m, self.in_a, self.link, self.min_fraction)
+        self.frames.append(bodies)
+        if bodies:
+            M = sum(b["mass"] for b in bodies)
+            vcm = sum(b["mass"] * b["v"] for b in bodies) / M
+            self.ekin.append(sum(b["ekin"] + 0.5 * b["mass"] * float((b["v"] - vcm) @ (b["v"] - vcm)) for b in bodies))
+        else:
+            self.ekin.append(float("nan"))
         self._next = float(t) + self.every * (1.0 - 1e-9)
 
     def result(self, settle_time=SETTLE_TIME) -> dict:
@@ -381,12 +391,14 @@ def _initial_relative_velocity(sim, oa, na, ob, nb):
     return u_rel
 
 
-def impact_energies(times, ekin, t_merge, window=30.0, half_width=2.5) -> dict:
-    r"""The kinetic energy budget of the impact, from a tracker's samples of :math:`E_k` (the drops' kinetic
-    energy in their centre-of-mass frame; the long-range cohesion speeds the drops up before they touch):
+def impact_energies(times, ekin, t_merge, window=None, half_width=2.5) -> dict:
+    r"""The kinetic energy budget of the impact, from a tracker's samples of :math:`E_k` (the kinetic energy of
+    the bodies' particles in their centre-of-mass frame, :meth:`CollisionTracker.record`; the long-range cohesion
+    speeds the drops up before they touch):
     ``ekin_start`` (the first sample); ``ekin_impact``, the largest :math:`E_k` up to the first merge
     ``t_merge`` + ``half_width`` (the approach's peak); ``ekin_compressed``, the first minimum after the
-    merge (within ``window``) that is the smallest sample within ``half_width`` on either side (so that the
+    merge (within ``window``, default :data:`SETTLE_TIME`, about one n = 2 period of the merged drop) that is
+    the smallest sample within ``half_width`` on either side (so that the
     sampling's small wiggles do not count): the most compressed state, where the kinetic energy of the
     approach has gone into surface energy, internal energy and heat; ``t_compressed``; ``ekin_rebound``,
     the first such maximum after it (within ``window``): the re-extension, which the surface tension drives;
@@ -394,12 +406,13 @@ def impact_energies(times, ekin, t_merge, window=30.0, half_width=2.5) -> dict:
     share of the impact's kinetic energy that it gives back as motion; an inviscid balance (Ashgriz & Poo
     1990) compares such a kinetic energy with the surface energy to decide on a separation."""
     nan = float("nan")
+    window = SETTLE_TIME if window is None else float(window)
     out = {"ekin_start": float(ekin[0]) if len(ekin) else nan, "ekin_impact": nan, "ekin_compressed": nan,
            "t_compressed": nan, "ekin_rebound": nan, "t_rebound": nan}
     t, e = np.asarray(times, float), np.asarray(ekin, float)
     if len(e) < 3 or not np.isfinite(t_merge):
         return out
-    out["ekin_impact"] = float(e[t <= t_merge + half_width].max())
+    out["ekin_impact"] = float(np.nanmax(e[t <= t_merge + half_width]))
 
     def extremum(after, sign):  # the first sample after `after` (within window) that is the extreme of its +-half_width
         for k in np.flatnonzero((t > after) & (t <= after + window)):
