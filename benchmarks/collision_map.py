@@ -13,7 +13,7 @@ the outcome, the events, the deciding pinch-off's offset along (s) and across (a
 A's share, how long the outcome had held, when it settled, the end time, steps and wall seconds, and the impact's
 kinetic energies (the drops' in their centre-of-mass frame: at the approach's peak, most compressed, at the
 re-extension).  `--compare reclass.json` (the file of benchmarks/collision_reclassify.py, the former one-cell-at-a-
-time classification) prints, per cell, whether the label, the steps, the end time, the merge and pinch-off times
+time classification; or another study file, e.g. a second run of the same study) prints, per cell, whether the label, the steps, the end time, the merge and pinch-off times
 and the held time are the same, and the counts.  The seed's case is drawn at We = rho U^2 D / sigma with its own
 drop (rho 1.831, D 37.5, U 0.26, x = 36/37.5), and each `--mark U=LABEL` adds a seed-resolution run with relative
 velocity U at the same x.  The figure reads only the study file(s) given.
@@ -34,7 +34,8 @@ ap.add_argument("--D", type=float, required=True)
 ap.add_argument("--sigma", type=float, default=3.27)
 ap.add_argument("--rho", type=float, required=True)
 ap.add_argument("--mark", action="append", default=[], help="U=LABEL: a seed-resolution case to draw")
-ap.add_argument("--compare", action="append", default=[], help="JSON of benchmarks/collision_reclassify.py")
+ap.add_argument("--compare", action="append", default=[],
+                help="JSON of benchmarks/collision_reclassify.py, or another study file (.nc)")
 ap.add_argument("--table", default=None, help="write the table as Markdown to this file")
 ap.add_argument("--note", default="", help="appended to the figure's title")
 ap.add_argument("--panel-title", action="append", default=[],
@@ -50,9 +51,25 @@ def f(v, fmt=".1f"):
     return "—" if v is None or not np.isfinite(v) else format(v, fmt)
 
 
+def study_as_cells(path):
+    """The cases of another collision study in the JSON's form (to compare two runs of the study)."""
+    ds2 = xr.open_dataset(path)
+    out = []
+    for (We, x, code, _, panel), case in zip(study_points(ds2, a.D, a.sigma, a.rho), study_cases(ds2)):
+        c = ds2.isel(case["sel"])
+        g = lambda k: float(c[k])  # noqa: E731
+        U = 2 * round(math.sqrt(We * a.sigma / (a.rho * a.D)) / 2, 4)
+        out.append({"eta": float(panel.split("=", 1)[1]), "x": x, "U": U, "We": We,
+                    "outcome": names.get(int(code), "failed") if np.isfinite(code) else "failed",
+                    "steps": int(g("steps")), "t_end": g("sim_time"), "wall_s": g("wall_time"), "held": g("held"),
+                    "t_first_merge": g("t_merge") if np.isfinite(g("t_merge")) else None,
+                    "pinch": {"t": g("t_pinch")} if np.isfinite(g("t_pinch")) else None})
+    return out
+
+
 ref = {}
 for path in a.compare:
-    for c in json.load(open(path)):
+    for c in (study_as_cells(path) if path.endswith(".nc") else json.load(open(path))):
         ref[(round(c["eta"], 4), round(c["x"], 3), round(c["U"], 4))] = c
 pts, rows, cmp_rows = [], [], []
 for path in a.studies:
@@ -115,7 +132,7 @@ if cmp_rows:
             print(f"  differs: eta={r[0]:g} We={r[1]:.3g} x={r[2]:g}: label {r[3]} -> {r[4]}, steps {r[5]} -> {r[6]}, "
                   f"t_end {r[7]:.2f} -> {r[8]:.2f}; " + ", ".join(k for k in keys if not r[-1][k]))
     w_old, w_new = sum(r[9] for r in cmp_rows), sum(r[10] for r in cmp_rows)
-    print(f"  wall seconds of the runs, summed: {w_old:.0f} (former) against {w_new:.0f} (this study)")
+    print(f"  wall seconds of the runs, summed: {w_old:.0f} (compared file) against {w_new:.0f} (this study)")
 print(f"study wall time: {ds.attrs.get('study_wall_time_s')} s on {ds.attrs.get('executor')}; {ds.attrs.get('machine')}; "
       f"{ds.attrs.get('failed_cases')} failed of {ds.attrs.get('cases')}")
 seed = lambda U: 1.831 * U * U * 37.5 / a.sigma  # noqa: E731

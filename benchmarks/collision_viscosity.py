@@ -14,8 +14,16 @@ sphframe.analysis.collision.impact_energies).  Two predictions are checked, per 
    coalescences from the separations at every eta: the largest rebound of a coalescence lies below the
    smallest rebound of a separation.
 
+3. the boundary's shift follows the dissipation estimate: in 2D the viscous dissipation of a collision is
+   about eta (U/D)^2 D^2 (D/U) = eta U D against a kinetic energy rho U^2 D^2, a share ~ 1/Re = Oh/sqrt(We)
+   (Re = rho U D/eta = sqrt(We)/Oh, Oh = eta/sqrt(rho sigma D)).  So the energy left for a separation is
+   about We (1 - c/Re), and a separation needs We (1 - c/Re) > We_0 with one c and one inviscid threshold
+   We_0 for every eta.  For each x the script scans c (0-300) and prints the c for which some We_0 puts every
+   cell of every eta on its side (the labels' brackets are consistent with the form), and the We_0 range at
+   those c; c = 0 (no viscous shift) is the test that viscosity moves the boundary at all.
+
 Prints per x and eta the cells (We, outcome, the three energies, the share), the test of 1 (per We seen at
-several eta) and of 2 (the two numbers and whether they are ordered).
+several eta), of 2 (the two numbers and whether they are ordered) and of 3.
 """
 import argparse
 import math
@@ -64,6 +72,24 @@ for x in sorted({c["x"] for c in cells}):
     if coal and sep:
         print(f"  2. one rebound threshold for every eta? largest rebound of a coalescence {max(coal):.2f}, smallest "
               f"of a separation {min(sep):.2f} -> {'yes' if max(coal) < min(sep) else 'no'}")
+    oh = {eta: eta / math.sqrt(a.rho * a.sigma * a.D) for eta in {c["eta"] for c in cx}}
+    feas = []
+    for cc in np.arange(0.0, 300.01, 0.5):
+        eff = [(c["We"] * (1 - cc * oh[c["eta"]] / math.sqrt(c["We"])), c["outcome"]) for c in cx]
+        lo = max([e for e, o in eff if o == "coalescence"], default=-np.inf)
+        hi = min([e for e, o in eff if o.endswith("separation")], default=np.inf)
+        if lo < hi:
+            feas.append((cc, lo, hi))
+    print("  3. We (1 - c/Re) > We_0 for every eta (Oh " + ", ".join(f"{oh[e]:.4f} at eta {e:g}" for e in sorted(oh)) + "):")
+    if not feas:
+        print("     no c in 0-300 is consistent with the labels")
+    else:
+        cs = [f[0] for f in feas]
+        print(f"     consistent for c in [{min(cs):g}, {max(cs):g}] (step 0.5; {len(cs)} values); c = 0 "
+              f"{'consistent' if 0.0 in cs else 'not consistent'}")
+        mid = feas[len(feas) // 2]
+        print(f"     at c = {mid[0]:g}: We_0 in ({mid[1]:.2f}, {mid[2]:.2f}]; at c = {feas[0][0]:g}: "
+              f"({feas[0][1]:.2f}, {feas[0][2]:.2f}]; at c = {feas[-1][0]:g}: ({feas[-1][1]:.2f}, {feas[-1][2]:.2f}]")
     miss = [c for c in cx if not np.isfinite(c["ekin_rebound"])]
     if miss:
-        print("  no rebound found (no extremum within 30): " + ", ".join(f"eta {c['eta']:g} We {c['We']:g}" for c in miss))
+        print("  no rebound found (no extremum within the settle time): " + ", ".join(f"eta {c['eta']:g} We {c['We']:g}" for c in miss))
