@@ -17,6 +17,10 @@ every cell (e.g. another drop file, or ``terms.2.pressure_work=symmetric``).  Ea
 JSON file ``--out`` at once (the cell's set-up, the outcome, the events, the per-sample body counts and
 the study's end time ``10/U + 60`` with the last-frame class of the sample nearest to it, as the former
 map read it); cells already in the file are skipped, so the script can be restarted.
+
+The whole map now runs as one study that does the same inside ``sphframe study`` (the ``collision`` metric's
+runner, :func:`sphframe.analysis.collision.run_until_settled`; ``--vary @scenarios/studies/collision_map_cells.yaml``),
+with the same steps and labels; this script is kept for single cells, other settle times and other drops.
 """
 from __future__ import annotations
 
