@@ -67,11 +67,10 @@ def study_as_cells(path):
     return out
 
 
-ref = {}
-for path in a.compare:
-    for c in (study_as_cells(path) if path.endswith(".nc") else json.load(open(path))):
-        ref[(round(c["eta"], 4), round(c["x"], 3), round(c["U"], 4))] = c
-pts, rows, cmp_rows = [], [], []
+refs = {path: {(round(c["eta"], 4), round(c["x"], 3), round(c["U"], 4)): c
+                for c in (study_as_cells(path) if path.endswith(".nc") else json.load(open(path)))}
+        for path in a.compare}
+pts, rows, cmp_rows = [], [], {path: [] for path in a.compare}
 for path in a.studies:
     ds = xr.open_dataset(path)
     for (We, x, code, label, panel), case in zip(study_points(ds, a.D, a.sigma, a.rho), study_cases(ds)):
@@ -98,8 +97,10 @@ for path in a.studies:
                                   short.get(name, name) if not err else f"failed: {err[:60]}", ev, pin, f(g["held"]),
                                   f(g["t_settled"]), f(g["sim_time"]), f"{g['steps']:.0f}", f(g["wall_time"], ".0f"),
                                   f(g["ekin_impact"], ".2f"), f(g["ekin_compressed"], ".2f"), f(g["ekin_rebound"], ".2f")]))
-        r = ref.get((round(eta, 4), round(x, 3), round(2 * round(U / 2, 4), 4)))
-        if r is not None:
+        for path, ref in refs.items():
+            r = ref.get((round(eta, 4), round(x, 3), round(2 * round(U / 2, 4), 4)))
+            if r is None:
+                continue
             same = {"label": r["outcome"] == name, "steps": int(r["steps"]) == int(g["steps"]),
                     "t_end": abs(r["t_end"] - g["sim_time"]) < 1e-9,
                     "t_merge": (r["t_first_merge"] is None and not np.isfinite(g["t_merge"]))
@@ -107,7 +108,7 @@ for path in a.studies:
                     "held": abs(r["held"] - g["held"]) < 1e-3,
                     "t_pinch": ((r["pinch"] or {}).get("t") is None and not np.isfinite(g["t_pinch"]))
                     or (r["pinch"] is not None and abs(r["pinch"]["t"] - g["t_pinch"]) < 1e-3)}
-            cmp_rows.append((eta, We, x, r["outcome"], name, r["steps"], int(g["steps"]), r["t_end"], g["sim_time"],
+            cmp_rows[path].append((eta, We, x, r["outcome"], name, r["steps"], int(g["steps"]), r["t_end"], g["sim_time"],
                              r["wall_s"], g["wall_time"], same))
 rows.sort(key=lambda r: (-r[0], r[1], r[2]))
 head = ["η", "We", "x", "U", "outcome", "events (time)", "pinch-off: s, a, angle, A's share", "held", "settled at",
@@ -122,16 +123,16 @@ for p in pts:
     k = names.get(int(p[2]), "?") if np.isfinite(p[2]) else "failed"
     counts[k] = counts.get(k, 0) + 1
 print(f"\n{len(pts)} cases: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items())) + f" (settle time {SETTLE_TIME:g})")
-if cmp_rows:
+for path, crow in cmp_rows.items():
     keys = ["label", "steps", "t_end", "t_merge", "t_pinch", "held"]
-    print(f"\nagainst {', '.join(a.compare)} ({len(cmp_rows)} cells of {len(pts)} found):")
+    print(f"\nagainst {path} ({len(crow)} cells of {len(pts)} found):")
     for k in keys:
-        print(f"  {k}: {sum(r[-1][k] for r in cmp_rows)} of {len(cmp_rows)} the same")
-    for r in cmp_rows:
+        print(f"  {k}: {sum(r[-1][k] for r in crow)} of {len(crow)} the same")
+    for r in crow:
         if not all(r[-1].values()):
             print(f"  differs: eta={r[0]:g} We={r[1]:.3g} x={r[2]:g}: label {r[3]} -> {r[4]}, steps {r[5]} -> {r[6]}, "
                   f"t_end {r[7]:.2f} -> {r[8]:.2f}; " + ", ".join(k for k in keys if not r[-1][k]))
-    w_old, w_new = sum(r[9] for r in cmp_rows), sum(r[10] for r in cmp_rows)
+    w_old, w_new = sum(r[9] for r in crow), sum(r[10] for r in crow)
     print(f"  wall seconds of the runs, summed: {w_old:.0f} (compared file) against {w_new:.0f} (this study)")
 print(f"study wall time: {ds.attrs.get('study_wall_time_s')} s on {ds.attrs.get('executor')}; {ds.attrs.get('machine')}; "
       f"{ds.attrs.get('failed_cases')} failed of {ds.attrs.get('cases')}")
