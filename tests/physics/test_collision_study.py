@@ -80,3 +80,19 @@ def test_without_settling_a_case_runs_to_its_end_time_and_is_undetermined(tmp_pa
     c = ds.isel(velocity=0, repeat=0)
     assert float(c["sim_time"]) == pytest.approx(12.0)
     assert float(c["outcome"]) == OUTCOMES["undetermined"] and float(c["provisional"]) == OUTCOMES["coalescence"]
+
+
+def test_impact_energies_find_the_compression_and_the_rebound_and_ignore_small_wiggles():
+    """A synthetic E_k(t): the approach's peak 10 at the merge (t = 2), a dip to 1 at t = 12 with a small
+    wiggle on the way down, a rebound to 4 at t = 22; the first extremum within 2.5 on either side is taken."""
+    from sphframe.analysis.collision import impact_energies
+
+    t = np.arange(0.0, 60.0, 0.5)
+    e = np.interp(t, [0.0, 2.0, 12.0, 22.0, 40.0, 60.0], [5.0, 10.0, 1.0, 4.0, 0.5, 0.5])
+    e[np.searchsorted(t, 6.0)] += 0.3  # a wiggle: a local maximum and minimum that are not the extremes nearby
+    r = impact_energies(t, e, t_merge=2.0)
+    assert r["ekin_start"] == 5.0 and r["ekin_impact"] == 10.0
+    assert r["t_compressed"] == 12.0 and r["ekin_compressed"] == pytest.approx(1.0)
+    assert r["t_rebound"] == 22.0 and r["ekin_rebound"] == pytest.approx(4.0)
+    none = impact_energies(t, e, t_merge=float("nan"))
+    assert math.isnan(none["ekin_compressed"]) and math.isnan(none["ekin_rebound"])

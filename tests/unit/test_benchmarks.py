@@ -99,3 +99,27 @@ def test_collision_threshold_relabels_from_the_stored_pinch_offs(tmp_path):
     assert "none" in rows["60"]
     assert "eta 0.1, We 20, x 1: lateral -> stretching (pinch-off 66.0 deg)" in rows["75"]
     assert "eta 0.3" not in rows["75"] and "eta 0.1" not in rows["45"]
+
+
+def test_collision_map_cells_file_is_what_the_generator_writes(tmp_path):
+    """benchmarks/collision_map_cells.py writes the 42 cells of the map; the committed study file
+    scenarios/studies/collision_map_cells.yaml is its output (so its numbers are tied to that command), and
+    every cell is one U, b and eta: opposite velocities, centres opposite with |b| = x D across the motion."""
+    import math
+    import subprocess
+
+    import pytest
+
+    out = tmp_path / "cells.yaml"
+    r = subprocess.run([sys.executable, str(BENCH / "collision_map_cells.py"), str(out)], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    doc = yaml.safe_load(out.read_text())
+    committed = yaml.safe_load((ROOT / "scenarios" / "studies" / "collision_map_cells.yaml").read_text())
+    assert doc == committed
+    assert len(doc["values"]) == 42 and len({json.dumps(v) for v in doc["values"]}) == 42
+    etas = [v[4] for v in doc["values"]]
+    assert etas.count(1.0) == 20 and etas.count(0.3) == 11 and etas.count(0.1) == 11
+    for va, vb, ca, cb, _ in doc["values"]:
+        assert va == [-vb[0], -vb[1]] and ca == [-cb[0], -cb[1]]
+        assert math.hypot(2 * ca[0], 2 * ca[1]) == pytest.approx(14.13 + 3.0, abs=1e-3)
