@@ -115,8 +115,8 @@ METRICS: dict[str, Metric] = {
     "collision": Metric(
         "collision", "sphframe.analysis.collision:collision_metric",
         ("outcome", "settled", "provisional", "t_settled", "held", "t_merge", "merges", "pinch_offs", "t_pinch",
-         "separation", "across", "angle", "last_frame_outcome", "end_separation", "end_across", "receding", "n_fragments", "a_share", "other_events",
-         "ekin_start", "ekin_impact", "ekin_compressed", "t_compressed", "ekin_rebound", "t_rebound"),
+         "separation", "across", "angle", "last_frame_outcome", "end_separation", "end_across", "receding", "n_fragments",
+         "a_share", "other_events", "ekin_start", "ekin_impact", "ekin_compressed", "t_compressed", "ekin_rebound", "t_rebound"),
         "outcome", "binary drop collision, classified from its whole trajectory (sampled every 0.5): 0 coalescence, "
         "1 reflexive separation, 2 stretching separation, 3 lateral separation (across the impact axis), 4 no merge, "
         f"5 undetermined (the last outcome held less than the settle time, {SETTLE_TIME:g}); each case runs until its "
@@ -322,7 +322,7 @@ def vary_from_file(path: str) -> Vary:
           - [[0.1256, 0.0], 1.0]
           - [[0.5024, 0.0], 0.3]
 
-    The values are checked as those of ``--vary KEY1,KEY2=[V1,W1],...``."""
+    Each value must have one entry per key, and no case may repeat another (as for ``--vary KEY1,KEY2=...``)."""
     import yaml
 
     where = f"--vary @{path}"

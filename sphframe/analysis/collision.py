@@ -445,7 +445,9 @@ def collision_metric(sim, tracker=None) -> dict:
     ``separation``, ``across`` and ``angle`` of the pinch-off that began the last separated period (NaN
     without one), ``last_frame_outcome`` (the one-frame :func:`classify_collision` of the last state, as
     the metric gave before), ``end_separation``, ``end_across``, ``receding`` (of the last state) and
-    ``n_fragments`` (bodies in the last state)."""
+    ``n_fragments`` (bodies in the last state); ``a_share`` (A's share of its fragment at the deciding
+    pinch-off), ``other_events`` (break-ups and joins) and the impact's kinetic energies
+    (:func:`impact_energies`)."""
     if tracker is None:
         tracker = CollisionTracker()
     tracker.record_now(sim)
@@ -456,15 +458,16 @@ def collision_metric(sim, tracker=None) -> dict:
     pinch = r["pinch"] or {}
     nan = float("nan")
     en = impact_energies(tracker.times, tracker.ekin, r["t_first_merge"])
-    return {**en, "a_share": pinch.get("a_share", nan),
-            "other_events": float(sum(e["kind"] in ("break_up", "join") for e in r["events"])),"outcome": float(r["code"]), "settled": float(r["settled"]),
+    return {"outcome": float(r["code"]), "settled": float(r["settled"]),
             "provisional": float(OUTCOMES[r["provisional"]]) if r["provisional"] in OUTCOMES else nan,
             "t_settled": r["t_settled"], "held": r["held"], "t_merge": r["t_first_merge"],
             "merges": float(r["n_merges"]), "pinch_offs": float(r["n_pinch_offs"]),
             "t_pinch": pinch.get("t", nan), "separation": pinch.get("separation", nan),
             "across": pinch.get("across", nan), "angle": pinch.get("angle", nan),
             "last_frame_outcome": float(last["code"]), "end_separation": last["separation"],
-            "end_across": last["across"], "receding": float(last["receding"]), "n_fragments": float(r["n_fragments"])}
+            "end_across": last["across"], "receding": float(last["receding"]), "n_fragments": float(r["n_fragments"]),
+            "a_share": pinch.get("a_share", nan),
+            "other_events": float(sum(e["kind"] in ("break_up", "join") for e in r["events"])), **en}
 
 
 # -- Ashgriz & Poo (1990) boundaries ------------------------------------------------------------------------
