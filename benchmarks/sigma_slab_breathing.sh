@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The planar slab with the seed set-up (Wendland C2 support 3, cohesion support 6, work: dissipative; the overrides
-# below, scenarios/slab_vdw_2d.yaml itself is still the former Lucy set-up): its breathing (thickness) mode, and
+# below are scenarios/slab_vdw_2d.yaml's own values, kept so that the script says what it runs): its breathing (thickness) mode, and
 # whether a start at the liquid's density removes it (docs/reproduction.md, "EOS against mechanical pressure, and the slab's breathing").
 #   RUNS=runs bash benchmarks/sigma_slab_breathing.sh
 #   python benchmarks/sigma_slab_breathing.py RUNS/slab_wc2.nc RUNS/slab_wc2_liquid.nc     # p_mid(t), its period

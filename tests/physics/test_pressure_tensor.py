@@ -6,8 +6,8 @@ add up to the force the compiled loops apply (m dv/dt) on every particle, and ac
 the slab formula are checked against each other, the cohesion pair force against a NumPy
 reconstruction of its formula, and a body force (not a pair force) must show in the residual.
 
-Scene: a 16 x 24 slab of the seed's vdW liquid (scenarios/slab_vdw_2d.yaml, 384 particles),
-after 30 steps, so that velocities, the viscous stress and the artificial stress are non-zero.
+Scene: a 16 x 24 slab of the seed's vdW liquid (scenarios/slab_vdw_2d.yaml, 384 particles) with the
+former Lucy kernels (the scenario's documented overrides; the cohesion formula below is Lucy's), after 30 steps, so that velocities, the viscous stress and the artificial stress are non-zero.
 """
 from __future__ import annotations
 
@@ -22,7 +22,9 @@ from sphframe.scenario.build import build_from_file
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SLAB = ROOT / "scenarios" / "slab_vdw_2d.yaml"
 SMALL = ["particles.0.initial_condition.lower=[-6.0,-9.0]", "particles.0.initial_condition.upper=[6.0,9.0]",
-         "domain.bounds=[[-6.0,6.0],[-30.0,30.0]]"]
+         "domain.bounds=[[-6.0,6.0],[-30.0,30.0]]",
+         "kernel={name: lucy, h: 3.0}", "terms.1.smoothing_length=6.0", "terms.4.work=reversible",
+         "integrator.dt={cfl: 0.1, force: 0.1}"]
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ cohesion support), run 60 steps (t ~ 1.6, a few seconds).  The bound on sigma: i
 (a flat interface of a condensed liquid is under tension) and of the order of the continuum
 mean-field values of physics.md sec. 2.2 for this fluid, 2.9 (H = h) to 8.2 (H = 2h, T = 0.2, the
 largest: sigma falls with T and the slab starts at T = 0.2); we require 1 < sigma < 8.2.  The full
-slab (1536 particles, t = 250) gives 3.5-4 (docs/reproduction.md); this short one gives about 3-4.
+slab (1536 particles, t = 40-120) gives 3.27 (docs/reproduction.md); this short one gives about 3-4.
 """
 from __future__ import annotations
 
@@ -44,9 +44,10 @@ def test_small_slab_sigma_is_positive_and_of_the_mean_field_order():
 
 def test_slab_sigma_grows_with_the_cohesion_range():
     """On the initial lattice (no run): sigma(H = 3) < sigma(4.5) < sigma(6), as the mean field's
-    2.9 < 5.6 < 8.2 (T = 0.2)."""
+    2.9 < 5.6 < 8.2 (T = 0.2).  H is the cohesion kernel's support: smoothing_length H/2 in the
+    scenario's Wendland C2 (docs/reproduction.md measures 1.43, 2.38, 3.37 on the full lattice)."""
     s = []
-    for H in (3.0, 4.5, 6.0):
+    for H in (1.5, 2.25, 3.0):
         sim = build_from_file(SLAB, SMALL + [f"terms.1.smoothing_length={H}"])
         s.append(pt.slab_surface_tension(pt.pair_forces(sim))["sigma"])
     assert 0 < s[0] < s[1] < s[2], s
