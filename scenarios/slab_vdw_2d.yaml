@@ -9,8 +9,8 @@
 # sigma = (1/2) int (p_N - p_T) dy  (two interfaces).
 # Measured (docs/reproduction.md, "Surface tension"): sigma = 3.267 +- 0.044 over t = 40-120 (4091 steps,
 # 46 s on one thread of the 2-vCPU VM).
-# The former Lucy set-up of this slab (sigma = 3.43 +- 0.12 over t = 40-85; after t = 85 a particle below
-# its surface cools through T = 0 and the run stops at t = 93.4) is these overrides:
+# The former Lucy set-up of this slab (sigma = 3.42 +- 0.17 over t = 40-77.6: a particle below its surface
+# cools through T = 0 and the guard stops the run at t = 77.62) is these overrides:
 #   --set 'kernel={name: lucy, h: 3.0}' --set terms.1.smoothing_length=6.0 --set terms.4.work=reversible
 #   --set 'integrator.dt={cfl: 0.1, force: 0.1}' --set run.end_time=85
 sphframe: 1
