@@ -101,6 +101,10 @@ def check_sphframe(args: list[str]) -> str | None:
         return f"scenario {params['scenario']} does not exist"
     sets = list(params.get("set_") or [])
     for v in params.get("vary") or []:
+        if v.startswith("@"):  # a dimension read from a file: checkable only where the repository ships it
+            if not (ROOT / v[1:]).exists():
+                continue
+            v = "@" + str(ROOT / v[1:])
         try:
             vary = parse_vary(v)
         except SphframeError as exc:
