@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import pathlib
 import re
+import shlex
 import shutil
 import subprocess
 
@@ -55,8 +56,11 @@ def inline_commands(text: str) -> list[str]:
     out = []
     for span in re.findall(r"`([^`]+)`", rest):
         s = " ".join(span.split())
-        words = s.split()
-        while words and re.match(r"^[A-Z_]+=\S*$", words[0]):
+        try:
+            words = shlex.split(s)
+        except ValueError:  # unbalanced quotes: not a command
+            continue
+        while words and re.match(r"^[A-Z_]+=", words[0]):
             words = words[1:]
         if not words or words[0] not in COMMANDS or PLACEHOLDER.search(s):
             continue
