@@ -33,7 +33,8 @@ cap() {  # n end_time: the n = 2 oscillation of the last frame of drop n (capill
   $SPH run scenarios/capillary_oscillation.yaml -o "$RUNS/cap_n$n.nc" -q "${LUCY[@]}" \
     --set particles.0.initial_condition.path="$RUNS/n$n.nc" --set run.end_time=$end > "$RUNS/cap_n$n.log" 2>&1
 }
-slab() {  # the Lucy slab to t = 85, and with the artificial-stress work off (it fails at t = 45.3)
+slab() {  # the Lucy slab to t = 85 (the T > 0 check now stops it at t = 77.62), and with the artificial-stress
+  # work off (it failed at t = 45.3 before that check)
   [ -f "$RUNS/slab.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab.nc" -q "${LUCY[@]}" \
     --set run.end_time=85 > "$RUNS/slab.log" 2>&1
   [ -f "$RUNS/slab_nowork.nc" ] || $SPH run scenarios/slab_vdw_2d.yaml -o "$RUNS/slab_nowork.nc" -q "${LUCY[@]}" \
