@@ -16,6 +16,11 @@ interpolated linearly onto the probe times; P1 where the probe is finite, NaN
 while no fluid is near it counted as 0 Pa, the sensor reads ~0 dry).  Prints a table, optionally
 writes the numbers as JSON and a figure; ``--leaks`` counts, per frame, the water particles more than
 dx/2 inside the box or beyond the tank's walls (issue 12).
+
+``--p1 LO HI`` (e.g. ``--p1 0.35 1.0``, the impact of the surge on the box at ~0.4 s) adds P1 over that window:
+the peak and its time, the RMS of sim - exp, and the noise: the RMS of P1 about its own running mean over
+``P1_SMOOTH`` = 0.05 s (the experiment's series treated the same way, for comparison); the series is NaN
+(counted as 0) while the probe is dry.
 """
 from __future__ import annotations
 
@@ -28,6 +33,7 @@ ARRIVAL = {"H1": 0.02, "H2": 0.02, "H3": 0.02, "H4": 0.3, "P1": 1000.0}
 LAG_MAX = 0.5
 PEAK_WINDOW = {"H1": 3.0, "H2": 3.0, "H3": 3.0, "H4": 3.0, "P1": 1.0}
 GAUGES = ("H1", "H2", "H3", "H4", "P1")
+P1_SMOOTH = 0.05
 
 
 def _arrival(t, y, name):
@@ -85,6 +91,34 @@ def compare(path, until=None):
                       lag=float(lags[k]) if w.sum() > 10 else np.nan, rms_lagged=float(rl[k]),
                       rms_window=float(rl[int(np.argmin(np.abs(lags)))]))
     return res
+
+
+def _running_mean(t, y, width):
+    """Mean of ``y`` over the samples within ``width`` / 2 of each time (a centred box filter)."""
+    c = np.concatenate([[0.0], np.cumsum(y)])
+    lo = np.searchsorted(t, t - 0.5 * width, "left")
+    hi = np.searchsorted(t, t + 0.5 * width, "right")
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
+def p1_window(path, lo, hi):
+    """P1 over t in [lo, hi]: peak and its time, RMS of sim - exp, and the RMS about a ``P1_SMOOTH`` running
+    mean (the noise) of the simulation and of the experiment, in Pa."""
+    from sphframe.probes.references import spheric_test2
+
+    exp = spheric_test2()
+    t, sim = series(path)
+    ys = np.nan_to_num(np.asarray(sim["P1"], float), nan=0.0)
+    te, ye = exp["t"], exp["P1"]
+    w, we = (t >= lo) & (t <= hi), (te >= lo) & (te <= hi)
+    k = int(np.argmax(ys[w]))
+    ke = int(np.argmax(ye[we]))
+    noise = ys - _running_mean(t, ys, P1_SMOOTH)
+    noise_e = ye - _running_mean(te, ye, P1_SMOOTH)
+    return dict(t_end=float(t[-1]), peak_sim=float(ys[w][k]), t_peak_sim=float(t[w][k]), peak_exp=float(ye[we][ke]),
+                t_peak_exp=float(te[we][ke]), rms=float(np.sqrt(np.mean((ys[w] - np.interp(t[w], te, ye)) ** 2))),
+                noise_sim=float(np.sqrt(np.mean(noise[w] ** 2))), noise_exp=float(np.sqrt(np.mean(noise_e[we] ** 2))),
+                mean_sim=float(ys[w].mean()), mean_exp=float(ye[we].mean()))
 
 
 BOX = (np.array([0.6635, 0.2985, 0.0]), np.array([0.8245, 0.7015, 0.161]))
@@ -145,6 +179,7 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--until", type=float, help="compare up to this time only")
     ap.add_argument("--leaks", action="store_true", help="count water inside the box or beyond the tank's walls")
+    ap.add_argument("--p1", type=float, nargs=2, metavar=("LO", "HI"), help="P1's peak, RMS and noise over [LO, HI]")
     a = ap.parse_args()
     labels = a.labels or a.runs
     allres = {}
@@ -162,6 +197,12 @@ def main():
             print(f"leaks: water > dx/2 inside the box / beyond the tank's walls at t = {t[-1]:.2f} s: {nb[-1]} / "
                   f"{nt[-1]} (largest {nb.max()} / {nt.max()}); first frame with any: {first}")
             r["leaks"] = {"t_end": float(t[-1]), "box": int(nb[-1]), "tank": int(nt[-1]), "first": first}
+        if a.p1:
+            v = r["P1_window"] = p1_window(p, *a.p1)
+            print(f"P1 over t in [{a.p1[0]:g}, {min(a.p1[1], v['t_end']):g}] s: peak {v['peak_sim']:.0f} Pa at "
+                  f"{v['t_peak_sim']:.3f} s (exp {v['peak_exp']:.0f} Pa at {v['t_peak_exp']:.3f} s), mean {v['mean_sim']:.0f} "
+                  f"(exp {v['mean_exp']:.0f}), RMS sim - exp {v['rms']:.0f} Pa, noise (RMS about the {P1_SMOOTH:g} s "
+                  f"running mean) {v['noise_sim']:.0f} Pa (exp {v['noise_exp']:.0f} Pa)")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(allres, f, indent=1)

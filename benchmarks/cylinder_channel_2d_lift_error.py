@@ -1,0 +1,97 @@
+"""Schäfer & Turek (1996) 2D-1: how well a run's lift coefficient is known, from the logs of
+``benchmarks/cylinder_channel_2d_budget.py``.
+
+    python benchmarks/cylinder_channel_2d_lift_error.py LOG [LOG ...] [--from 3] [--to 6] [--col cL]
+
+The lift is 0.2 % of the drag (reference c_L = 0.010618 against c_D = 5.57953) and the SPH force carries an
+acoustic noise of several times c_L (sd 0.07 at D/10), so the window mean of c_L needs an honest error bar.
+For each log and window this prints, for the column (default ``cL``):
+
+* the mean and the standard error three ways: from 0.25 s and 1 s block means (``se_0.25``, ``se_1``), and from
+  the integrated autocorrelation time (``tau``, summed to the first zero crossing: ``se_tau``);
+* the means of the window's consecutive 1 s blocks (a drift shows here) and the least-squares slope with its
+  standard error (from the 1 s block means);
+* the mean of the column minus ``--p0`` times ``Gy`` (``--p0``, default the background pressure 0.1): the lift the
+  same pair sum gives with the gauge pressure p - p0 instead of p (the uniform-pressure sum ``Gy`` is zero for a
+  closed body in the continuum);
+* the parts ``cLp`` (pressure) and ``cLv`` (viscous) of the wall sum and the control-volume lift ``cLcv``.
+
+Reference values: c_L = 0.010618 (bounds 0.0104-0.0110), c_D = 5.57953.
+"""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+CL_REF, CD_REF = 0.010618, 5.57953
+
+
+def load(path):
+    cols = open(path).readline().lstrip("# ").strip().split(",")
+    d = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+    return dict(zip(cols, d.T))
+
+
+def blocks(t, y, lo, hi, width):
+    edges = np.arange(lo, hi - 1e-9, width)
+    return np.array([y[(t >= a) & (t < a + width)].mean() for a in edges if ((t >= a) & (t < a + width)).any()])
+
+
+def se_blocks(t, y, lo, hi, width):
+    m = blocks(t, y, lo, hi, width)
+    return float(np.std(m, ddof=1) / np.sqrt(len(m))) if len(m) > 1 else float("nan")
+
+
+def se_tau(t, y):
+    """Standard error of the mean of a correlated series from its integrated autocorrelation time."""
+    y0 = y - y.mean()
+    n = len(y0)
+    dt = float(np.median(np.diff(t)))
+    ac = np.array([np.mean(y0[: n - k] * y0[k:]) for k in range(n // 3)]) / np.var(y0)
+    kz = int(np.argmax(ac < 0)) if (ac < 0).any() else len(ac)
+    tau = dt * (1 + 2 * ac[1:kz].sum())
+    return float(np.std(y0) * np.sqrt(tau / (t[-1] - t[0]))), float(tau)
+
+
+def report(path, lo, hi, col, p0):
+    D = load(path)
+    t = D["t"]
+    hi = float(t[-1]) if hi is None else hi
+    w = (t >= lo) & (t <= hi + 1e-12)
+    tt, y = t[w], D[col][w]
+    se1 = se_blocks(tt, y, lo, hi, 1.0)
+    st, tau = se_tau(tt, y)
+    b1 = blocks(tt, y, lo, hi, 1.0)
+    mid = lo + 0.5 + np.arange(len(b1))
+    if len(b1) > 2:
+        (slope, icpt), cov = np.polyfit(mid, b1, 1, cov=True)
+        sl = f"slope {slope:+.4f} +- {np.sqrt(cov[0, 0]):.4f} per s"
+    else:
+        sl = "slope: fewer than 3 blocks"
+    ref = CL_REF if col.startswith("cL") else CD_REF
+    print(f"{path}: {col} over t in [{tt[0]:.2f}, {tt[-1]:.2f}] ({w.sum()} samples): mean {y.mean():+.5f} "
+          f"({y.mean() / ref:.2f} x the reference), se_0.25 {se_blocks(tt, y, lo, hi, 0.25):.4f}, se_1 {se1:.4f}, "
+          f"se_tau {st:.4f} (tau {tau:.3f} s), sd {y.std():.4f}")
+    print("   1 s blocks: " + " ".join(f"{v:+.4f}" for v in b1) + f"; {sl}")
+    if col == "cL":
+        parts = ", ".join(f"{c} {D[c][w].mean():+.4f}" for c in ("cLp", "cLv", "cLcv", "Gy") if c in D)
+        g = D["cL"][w] - p0 * D["Gy"][w]
+        print(f"   {parts}; cL - {p0:g} Gy {g.mean():+.4f} (se_1 {se_blocks(tt, g, lo, hi, 1.0):.4f}); "
+              f"c_D {D['cD'][w].mean():.4f} ({(D['cD'][w].mean() / CD_REF - 1) * 100:+.2f} %)")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("logs", nargs="+")
+    ap.add_argument("--from", dest="lo", type=float, default=3.0)
+    ap.add_argument("--to", dest="hi", type=float, default=None)
+    ap.add_argument("--col", default="cL")
+    ap.add_argument("--p0", type=float, default=0.1, help="the pressure taken off in 'cL - p0 Gy'")
+    a = ap.parse_args()
+    for p in a.logs:
+        report(p, a.lo, a.hi, a.col, a.p0)
+
+
+if __name__ == "__main__":
+    main()
