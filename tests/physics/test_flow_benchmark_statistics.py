@@ -1,0 +1,49 @@
+"""The window statistics of the flow benchmarks (benchmarks/cylinder_channel_2d_lift_error.py, the lift's error
+bars; benchmarks/dam_break_3d_gauges.py, P1's running mean) against naive references and a series of known
+statistics.  No simulation: synthetic series only."""
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_running_mean_matches_a_naive_window_mean():
+    g = _load("dam_break_3d_gauges")
+    rng = np.random.default_rng(3)
+    t = np.sort(rng.uniform(0.0, 1.0, 200))
+    y = rng.normal(size=200)
+    got = g._running_mean(t, y, 0.05)
+    ref = np.array([y[np.abs(t - ti) <= 0.025].mean() for ti in t])
+    assert np.allclose(got, ref, rtol=0, atol=1e-12)
+
+
+def test_lift_error_bars_of_white_and_correlated_noise():
+    le = _load("cylinder_channel_2d_lift_error")
+    rng = np.random.default_rng(7)
+    n, dt = 5000, 0.01
+    t = np.arange(n) * dt
+    white = rng.normal(size=n)
+    se, tau = le.se_tau(t, white)
+    assert abs(tau / dt - 1) < 0.3 and abs(se / (1 / np.sqrt(n)) - 1) < 0.2
+    # AR(1) with coefficient phi: integrated autocorrelation time dt (1 + phi) / (1 - phi) = 9 dt for phi = 0.8
+    phi, ar = 0.8, np.zeros(n)
+    e = rng.normal(size=n)
+    for k in range(1, n):
+        ar[k] = phi * ar[k - 1] + e[k]
+    se, tau = le.se_tau(t, ar)
+    assert abs(tau / (9 * dt) - 1) < 0.3
+    # block means of width 1 (100 samples, >> tau) estimate the same error
+    assert abs(le.se_blocks(t, ar, 0.0, t[-1], 1.0) / se - 1) < 0.35
+    # a constant series shifted by c: blocks all equal c
+    assert np.allclose(le.blocks(t, np.full(n, 2.5), 0.0, 50.0, 10.0), 2.5)
