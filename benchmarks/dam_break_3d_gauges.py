@@ -101,14 +101,26 @@ def _running_mean(t, y, width):
     return (c[hi] - c[lo]) / (hi - lo)
 
 
-def p1_window(path, lo, hi):
+def block_means(t, y, width):
+    """Means of ``y`` over consecutive bins ``[k width, (k + 1) width)`` that hold samples, at the bins' mean
+    times (as the bundled experimental series was made from the 1 kHz record)."""
+    k = np.floor(t / width + 1e-9).astype(np.int64)
+    u, inv = np.unique(k, return_inverse=True)
+    cnt = np.bincount(inv)
+    return np.bincount(inv, t) / cnt, np.bincount(inv, y) / cnt
+
+
+def p1_window(path, lo, hi, block=None):
     """P1 over t in [lo, hi]: peak and its time, RMS of sim - exp, and the RMS about a ``P1_SMOOTH`` running
-    mean (the noise) of the simulation and of the experiment, in Pa."""
+    mean (the noise) of the simulation and of the experiment, in Pa; ``block``: P1 first averaged over bins of
+    that width (:func:`block_means`)."""
     from sphframe.probes.references import spheric_test2
 
     exp = spheric_test2()
     t, sim = series(path)
     ys = np.nan_to_num(np.asarray(sim["P1"], float), nan=0.0)
+    if block:
+        t, ys = block_means(t, ys, block)
     te, ye = exp["t"], exp["P1"]
     w, we = (t >= lo) & (t <= hi), (te >= lo) & (te <= hi)
     k = int(np.argmax(ys[w]))
@@ -180,6 +192,9 @@ def main():
     ap.add_argument("--until", type=float, help="compare up to this time only")
     ap.add_argument("--leaks", action="store_true", help="count water inside the box or beyond the tank's walls")
     ap.add_argument("--p1", type=float, nargs=2, metavar=("LO", "HI"), help="P1's peak, RMS and noise over [LO, HI]")
+    ap.add_argument("--p1-block", type=float, default=None,
+                    help="with --p1: first average P1 over blocks this wide (0.005: the bundled series' processing; "
+                    "needs probes finer than that, e.g. --set probes.every=0.0005)")
     a = ap.parse_args()
     labels = a.labels or a.runs
     allres = {}
@@ -198,11 +213,12 @@ def main():
                   f"{nt[-1]} (largest {nb.max()} / {nt.max()}); first frame with any: {first}")
             r["leaks"] = {"t_end": float(t[-1]), "box": int(nb[-1]), "tank": int(nt[-1]), "first": first}
         if a.p1:
-            v = r["P1_window"] = p1_window(p, *a.p1)
+            v = r["P1_window"] = p1_window(p, *a.p1, block=a.p1_block)
             print(f"P1 over t in [{a.p1[0]:g}, {min(a.p1[1], v['t_end']):g}] s: peak {v['peak_sim']:.0f} Pa at "
                   f"{v['t_peak_sim']:.3f} s (exp {v['peak_exp']:.0f} Pa at {v['t_peak_exp']:.3f} s), mean {v['mean_sim']:.0f} "
                   f"(exp {v['mean_exp']:.0f}), RMS sim - exp {v['rms']:.0f} Pa, noise (RMS about the {P1_SMOOTH:g} s "
-                  f"running mean) {v['noise_sim']:.0f} Pa (exp {v['noise_exp']:.0f} Pa)")
+                  f"running mean) {v['noise_sim']:.0f} Pa (exp {v['noise_exp']:.0f} Pa)"
+                  + (f"; P1 as block means over {a.p1_block:g} s" if a.p1_block else ""))
     if a.json:
         with open(a.json, "w") as f:
             json.dump(allres, f, indent=1)

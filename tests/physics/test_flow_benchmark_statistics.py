@@ -47,3 +47,14 @@ def test_lift_error_bars_of_white_and_correlated_noise():
     assert abs(le.se_blocks(t, ar, 0.0, t[-1], 1.0) / se - 1) < 0.35
     # a constant series shifted by c: blocks all equal c
     assert np.allclose(le.blocks(t, np.full(n, 2.5), 0.0, 50.0, 10.0), 2.5)
+
+
+def test_block_means_match_a_naive_binning():
+    g = _load("dam_break_3d_gauges")
+    rng = np.random.default_rng(5)
+    t = np.sort(rng.uniform(0.0, 0.1, 300))
+    y = rng.normal(size=300)
+    tb, yb = g.block_means(t, y, 0.005)
+    ref = [(t[(t >= k * 0.005) & (t < (k + 1) * 0.005)].mean(), y[(t >= k * 0.005) & (t < (k + 1) * 0.005)].mean())
+           for k in range(20) if ((t >= k * 0.005) & (t < (k + 1) * 0.005)).any()]
+    assert np.allclose(np.stack([tb, yb], 1), np.array(ref), atol=1e-12)
