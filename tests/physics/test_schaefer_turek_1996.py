@@ -6,12 +6,14 @@ sphframe.analysis.forces).
 
 The slow test runs the scenario as it is (full channel, D/10, particle shifting) to t = 6 (inflow ramped over
 1.5) and averages over t in [3, 6].  Measured (docs/engineering.md, "Flow past a cylinder"; the same scene by
-benchmarks/cylinder_channel_2d_budget.py): c_D = 5.415 +- 0.009 (-2.95 %), c_L = +0.0195 +- 0.0042 (the
-reference's sign, 1.8 times its size; standard deviation 0.075), mean inflow speed 0.2000.  Without the shifting
+benchmarks/cylinder_channel_2d_budget.py): c_D = 5.415 +- 0.009 (-2.95 %), c_L = +0.0195 (standard deviation
+0.075; a 3 s mean is known to about +- 0.008: a mirror-symmetric control run, whose c_L is zero exactly, gives
+-0.0023 over [3, 6] and 1 s means from -0.016 to +0.013, so the sign asserted below is ~2.4 such errors from
+zero and the size is not resolved), mean inflow speed 0.2000.  Without the shifting
 c_D followed the background pressure (-6 % to +5 % for p_background 0.05 to 0.2) and did not converge in dx;
 with it, shortened channel, t in [3, 4]: -16.9 %, -3.0 %, -0.4 % at D/4.9, D/10, D/14.9.  The bounds are
-what was measured with a margin: c_D within 4 % of 5.58, 0 < c_L < 0.06 (the sign; the size is not yet
-within the reference's bounds), the mean inflow speed within 1.5 % of U = 0.2, no inlet slot left empty.
+what was measured with a margin: c_D within 4 % of 5.58, 0 < c_L < 0.06 (the sign; the size is not
+resolved, docs/engineering.md, "The lift's size"), the mean inflow speed within 1.5 % of U = 0.2, no inlet slot left empty.
 The fast tests check the rings layout against a naive construction."""
 from __future__ import annotations
 
