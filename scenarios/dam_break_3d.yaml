@@ -33,6 +33,10 @@
 # 1.545 s); with neither it runs to t = 2 s but stops at 4.34 s and leaks (18 particles beyond the tank
 # by then): dx = 0.1 m is not validated with the new walls (measured; docs/engineering.md, "Leaks
 # through solid_wall", "3D dam break").
+# P1 (the pressure on the box) is not resolved by this file: to t = 1 s its peak is 31.7 kPa against the measured
+# 10.5 kPa, with a noise of 3.9 kPa after the impact; the delta_sph density diffusion (plugin sphframe-delta-sph,
+# delta 0.1, added after continuity_density) cuts that noise to 1.3 kPa but leaves the peak at 27.5 kPa; not the
+# default here, as the heights' 6 s run with it was not made (docs/engineering.md, "P1 and density diffusion").
 sphframe: 1
 name: dam_break_3d
 description: SPHERIC test 2, 3D dam break with a box obstacle (Kleefsman et al. 2005)
