@@ -3,6 +3,7 @@
     python benchmarks/profile_step.py [--drop] [NX ...]   # default 32 316: 1 024 and 99 856 particles
     SPHFRAME_SYMMETRIC=0 python benchmarks/profile_step.py ...   # every loop in its gather form
     python benchmarks/profile_step.py --time-only [--drop] [NX ...]   # no profiler: CPU ms per step
+    python benchmarks/profile_step.py --steps 400 316    # S steps for every size (default: 4e6 / N, 22-400)
 
 ``--time-only`` times 3 chunks of S steps without the profiler and prints the smallest CPU time per
 step (for A/B comparisons of two checkouts: run it with ``PYTHONPATH=<other checkout>``, interleaved);
@@ -29,17 +30,31 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def profile(nx: int | None) -> dict:
+def _pairs_in_support(sim) -> float:
+    """Pairs (i, j != i) closer than the pair loop's cut-off, per particle, in the current positions (minimum image)."""
+    import numpy as np
+
+    lp = [lp for lp in sim.loops if lp.is_pair][0]
+    x = sim.fields["x"]
+    start, idx = sim.neighbours(lp.cutoff)
+    i = np.repeat(np.arange(sim.n), np.diff(start))
+    e = x[i] - x[idx]
+    pm = sim._pmask
+    e[:, pm] -= sim._box[pm] * np.rint(e[:, pm] / sim._box[pm])
+    return float((np.sqrt((e * e).sum(1)) < lp.cutoff).sum() / sim.n)
+
+
+def profile(nx: int | None, steps: int | None = None) -> dict:
     from sphframe.scenario.build import build_from_file
 
     if nx is None:
         sim = build_from_file(ROOT / "scenarios" / "drop_formation.yaml", ["run.threads=1"])
-        steps = 100
+        steps = steps or 100
     else:
         sim = build_from_file(ROOT / "scenarios" / "taylor_green_2d.yaml",
                               [f"particles.0.initial_condition.n_per_side={nx}", f"kernel.h={1.0 / nx!r}",
                                "run.threads=1"])
-        steps = max(22, min(400, 4_000_000 // (nx * nx)))
+        steps = steps or max(22, min(400, 4_000_000 // (nx * nx)))
     sim.run(max_steps=5)
     loop_names = {lp.function.__name__: f"{lp.function.__name__} ({', '.join(lp.op_names)})" for lp in sim.loops}
     pr = cProfile.Profile(time.process_time)
@@ -68,9 +83,13 @@ def profile(nx: int | None) -> dict:
     top = sorted(detail.items(), key=lambda kv: -kv[1])[:12]
     from sphframe.compile import runtime
 
+    support = _pairs_in_support(sim)
+    non_pair = (groups["neighbour list builds"] + groups["other"]) / total
     return {"scene": "drop_formation" if nx is None else f"taylor_green nx={nx}", "n": sim.n, "steps": steps,
             "symmetric": bool(runtime.SYMMETRIC), "list_builds": sim.list_builds - b0,
-            "cpu_ms_per_step": 1e3 * total / steps,
+            "cpu_ms_per_step": 1e3 * total / steps, "non_pair_share": round(non_pair, 4),
+            "pairs_in_support_per_particle": round(support, 3),
+            "pairs_in_support_per_cpu_s": round(support * sim.n * steps / total),
             "groups_ms_per_step": {k: 1e3 * v / steps for k, v in groups.items()},
             "loops_ms_per_step": {k: round(1e3 * v / steps, 4) for k, v in per_loop.items()},
             "other_top_us_per_step": {k: round(1e6 * v / steps, 1) for k, v in top}}
@@ -112,9 +131,14 @@ def main(argv=None):
     drop = "--drop" in args
     if drop:
         args.remove("--drop")
+    steps = None
+    if "--steps" in args:
+        k = args.index("--steps")
+        steps = int(args[k + 1])
+        del args[k:k + 2]
     nxs = ([None] if drop else []) + ([int(a) for a in args] or ([] if drop else [32, 316]))
     for nx in nxs:
-        print(json.dumps(profile(nx), indent=1))
+        print(json.dumps(profile(nx, steps), indent=1))
 
 
 if __name__ == "__main__":
