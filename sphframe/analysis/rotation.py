@@ -258,20 +258,26 @@ def analyze_columns(ds, every_frame=None):
     """For ``sphframe analyze``: the rotation columns of a 2D run with two or more groups, as
     ``({name: (short label, values per frame)}, summary line)``; ``({}, None)`` for other runs.
     Angles in degrees.  ``every_frame``: the whole run where ``ds`` is a thinned selection of its
-    frames (``analyze --every K``); the contact time is then read from every frame, not interpolated
-    between the selected ones (with K = 4 that read t = 177 for a contact at t = 50)."""
+    frames (``analyze --every K``).  The series are then computed from every frame and sampled at the
+    selected ones: the contact time is not interpolated between the selected frames (with K = 4 that
+    read t = 177 for a contact at t = 50), the integral of L/I is not a trapezoid over K-frame steps,
+    and the angles are unwrapped frame by frame (with K = 46 the seed collision's angles since contact
+    came out -45.8 and -72.9 degrees from the thinned frames against +58.2 and +78.7 from every frame)."""
+    full = every_frame is not None and every_frame.sizes.get("time", 0) > ds.sizes.get("time", 0)
     try:
-        s = rotation_series(ds)
+        s = rotation_series(every_frame if full else ds)
     except (ValueError, KeyError):
         return {}, None
-    if every_frame is not None and every_frame.sizes.get("time", 0) > ds.sizes.get("time", 0):
-        a, b = group_masks(every_frame)
-        s["contact_time"], _ = contact_time(every_frame["time"].values, every_frame["x"].values, a, b,
-                                            s["contact_distance"])
-    cols = {"rigid_angular_velocity": ("L/I", s["omega"]),
-            "rigid_rotation_angle": ("intLI_deg", np.degrees(s["theta_omega"])),
-            "material_line_angle": ("line_deg", np.degrees(s["line_angle"])),
-            "principal_axis_angle": ("axis_deg", np.degrees(s["axis_angle"]))}
+    if full:  # the selected frames' rows of the whole run's series (the time is not thinned in the summary)
+        rows = np.searchsorted(s["time"], np.asarray(ds["time"].values, float))
+        s_rows = {k: (v[rows] if isinstance(v, np.ndarray) and v.shape[:1] == s["time"].shape else v)
+                  for k, v in s.items()}
+    else:
+        s_rows = s
+    cols = {"rigid_angular_velocity": ("L/I", s_rows["omega"]),
+            "rigid_rotation_angle": ("intLI_deg", np.degrees(s_rows["theta_omega"])),
+            "material_line_angle": ("line_deg", np.degrees(s_rows["line_angle"])),
+            "principal_axis_angle": ("axis_deg", np.degrees(s_rows["axis_angle"]))}
     t = s["time"]
     tc = s["contact_time"]
     note = (f"rotation (groups' first two; degrees since t = {t[0]:.4g}): contact (gap <= {s['contact_distance']:g}) "

@@ -130,6 +130,33 @@ def test_analyze_reads_the_contact_from_every_frame_when_thinned():
     assert f"at t = {thin:.4g}" in note, note
 
 
+def test_analyze_thinned_takes_its_angles_from_every_frame():
+    """``analyze --every K`` with frames K apart that turn by more than 180 degrees: the columns are the
+    whole run's series at the selected frames (unwrapped frame by frame, L/I integrated over every frame),
+    not a series of the thinned frames, whose unwrapping and trapezoid go wrong.  A rigid line of 6
+    particles (two groups) turning at Omega = 0.25 + 0.01 t, frames dt = 1, K = 15 (about 230 degrees)."""
+    s_ = np.linspace(-2.5, 2.5, 6)
+    line = np.stack([s_, np.zeros_like(s_)], axis=1)
+    t = np.arange(61.0)
+    theta = 0.25 * t + 0.005 * t * t
+    xs = np.array([_rotated(line, th) for th in theta])
+    w = 0.25 + 0.01 * t
+    vs = np.array([wk * np.stack([-x[:, 1], x[:, 0]], axis=1) for wk, x in zip(w, xs)])
+    ds = xr.Dataset({"x": (("time", "particle", "spatial"), xs), "v": (("time", "particle", "spatial"), vs),
+                     "m": ("particle", np.ones(6)), "group": ("particle", np.array([0, 0, 0, 1, 1, 1]))},
+                    coords={"time": t}, attrs={"kernel_support": 3.0})
+    ds["group"].attrs["group_names"] = "left,right"
+    sub = ds.isel(time=slice(None, None, 15))
+    cols, _ = rot.analyze_columns(sub, ds)
+    whole, _ = rot.analyze_columns(ds)
+    for name in ("material_line_angle", "rigid_rotation_angle", "principal_axis_angle", "rigid_angular_velocity"):
+        np.testing.assert_allclose(cols[name][1], whole[name][1][::15], atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(cols["material_line_angle"][1], np.degrees(theta[::15]), atol=1e-9)
+    np.testing.assert_allclose(cols["rigid_rotation_angle"][1], np.degrees(theta[::15]), rtol=1e-3)
+    thin, _ = rot.analyze_columns(sub)  # the thinned frames alone: the steps of ~230 degrees unwrap wrongly
+    assert np.abs(thin["material_line_angle"][1] - np.degrees(theta[::15])).max() > 90.0
+
+
 def test_off_centre_collision_rotates_with_the_sign_of_its_angular_momentum(tmp_path):
     """Two 8 x 8 lattice drops (128 particles) launched off centre, seed physics, to t = 12: the
     rotation diagnostics of the run turn with the sign of the initial angular momentum (clockwise)."""
