@@ -424,8 +424,10 @@ def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, i
 
     1. the rates zeroed and the ``init`` parts, in a ``prange`` over the particles;
     2. a ``prange`` over the chunks: chunk 0 adds its pairs' contributions (to i and to j, wherever j
-       is) into the fields themselves, chunk t > 0 into ``B_f[t - 1]``, a zeroed copy of each field ``f``
-       the pair parts write; no two chunks write one array, so no two threads write one entry;
+       is) into the fields themselves, chunk t > 0 into ``B_f[t - 1]``, a copy of each field ``f`` the
+       pair parts write, which chunk t zeroes first (allocated with ``np.empty``: ``np.zeros`` would be a
+       parallel region of its own per field); no two chunks write one array, so no two threads write one
+       entry;
     3. a ``prange`` over the particles: ``f[i] += B_f[0][i] + ...`` (in chunk order), then the ``post``
        parts and the particle operations (the sums of i are complete).
 
@@ -441,7 +443,9 @@ def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, i
     lines = ["@numba.njit(**_PARALLEL)", f"def _{name}_symb({', '.join(inner + ['chunks'])}):"]
     lines += pre
     lines += ["    n = x.shape[0]", "    nt = chunks.shape[0] - 1"]
-    lines += [f"    B_{f} = np.zeros((max(nt - 1, 1),) + F_{f}.shape)" for f in wp]
+    # not np.zeros: with parallel=True each would be a parallel region of its own (a fork and a barrier
+    # per call, and a gufunc compiled per field); each chunk zeroes its own buffer in pass 2 instead
+    lines += [f"    B_{f} = np.empty((max(nt - 1, 1),) + F_{f}.shape)" for f in wp]
     each = ["    for ii in numba.prange(n):", "        i = np.int64(ii)"]
     first = _zero_rates_body(plan, dim)
     for item in plan.pair_ops:
@@ -451,6 +455,11 @@ def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, i
         lines += each + ["        " + s for s in first]
     lines.append("    for t in numba.prange(nt):")
     lines += [f"        G_{f} = F_{f} if t == 0 else B_{f}[t - 1]" for f in wp]
+    if wp:
+        lines.append("        if t > 0:")
+        for f in wp:
+            lines += [f"            Z_{f} = G_{f}.reshape(-1)", f"            for e in range(Z_{f}.shape[0]):",
+                      f"                Z_{f}[e] = 0.0"]
     lines.append("        for i in range(chunks[t], chunks[t + 1]):")
     lines += [f"            xi{d} = x[i, {d}]" for d in range(dim)]
     lines.append("            for kk in range(nbr_start[i], nbr_start[i + 1]):")

@@ -163,19 +163,19 @@ def empty_schedule():
     return np.array([0, 0], np.int64), np.zeros(1, np.int64), np.array([0, 1], np.int64)
 
 
-@numba.njit(**JIT)
 def row_chunks(nbr_start, nthreads):
     """Row bounds of ``nthreads`` contiguous chunks with about equal numbers of pairs (for the per-thread
     buffers of ``_loop_k_symb``): chunk t is the rows ``bounds[t]:bounds[t + 1]``, the first row whose
-    pairs start at or after ``t / nthreads`` of the list."""
+    pairs start at or after ``t / nthreads`` of the list.  Plain NumPy (called from the loops' Python entry
+    points, once per call): as a compiled function its cold compile (``np.searchsorted``'s generic
+    implementation) cost about 0.7 s of CPU on a threaded run's first start, for one search per thread."""
     n = nbr_start.shape[0] - 1
-    t = max(1, nthreads)
+    t = max(1, int(nthreads))
     bounds = np.empty(t + 1, np.int64)
-    total = nbr_start[n]
+    total = int(nbr_start[n])
     bounds[0] = 0
     for k in range(1, t):
-        bounds[k] = min(n, np.searchsorted(nbr_start, (total * k) // t))
-        bounds[k] = max(bounds[k], bounds[k - 1])
+        bounds[k] = max(min(n, int(np.searchsorted(nbr_start, (total * k) // t))), bounds[k - 1])
     bounds[t] = n
     return bounds
 
