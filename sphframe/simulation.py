@@ -17,6 +17,7 @@ from numba import njit, prange
 
 from .compile.flags import JIT, PARALLEL
 from .compile import runtime as _runtime
+from .compile import rowwise as _rowwise
 from .compile.runtime import available_threads, symmetric_enabled as _symmetric_enabled
 from .errors import SimulationError
 from .interrupt import check as _interrupt_check
@@ -91,6 +92,37 @@ def _max_displacement_ser(x, x0, box, periodic):
 
 #: below this many particles the reductions of the step (time step, list check) run serially
 PARALLEL_REDUCTION_MIN = 32768
+
+
+def _nonfinite_threaded(fields, names, n):
+    """The guard's scan for non-finite values in one threaded pass over all of ``names``
+    (:func:`sphframe.compile.rowwise.first_nonfinite_fields`): ``(name, row)`` of the first non-finite entry
+    (``(None, -1)`` if none), the answer of the serial scan field by field; ``None`` where the serial scan
+    runs: one thread, fewer than :data:`PARALLEL_REDUCTION_MIN` particles, or a field not float64."""
+    t = _runtime.threads()
+    if t == 1 or n < PARALLEL_REDUCTION_MIN:
+        return None
+    arrays = [_rowwise.rows_2d(fields[k]) for k in names]
+    if not arrays or not _rowwise.threaded_ok(arrays) or any(a.shape[0] != n for a in arrays):
+        return None
+    f, i = _rowwise.first_nonfinite_fields(tuple(arrays), t)
+    return (names[f], int(i)) if f >= 0 else (None, -1)
+
+
+def _copy_backup(backup, fields, n):
+    """The step's backup copies ``np.copyto(backup[k], fields[k])``, in one threaded pass
+    (:func:`sphframe.compile.rowwise.copy_fields`) on several threads from :data:`PARALLEL_REDUCTION_MIN`
+    particles (float64 C-contiguous fields of the backup's shapes; else ``np.copyto``)."""
+    if backup and n >= PARALLEL_REDUCTION_MIN and _runtime.threads() > 1:
+        src = [fields[k] for k in backup]
+        dst = list(backup.values())
+        if (_rowwise.threaded_ok(src) and _rowwise.threaded_ok(dst)
+                and all(a.shape == b.shape for a, b in zip(src, dst))):
+            _rowwise.copy_fields(tuple(a.reshape(-1) for a in dst), tuple(a.reshape(-1) for a in src),
+                                 _runtime.threads())
+            return
+    for k, a in backup.items():
+        np.copyto(a, fields[k])
 
 
 def _max_norm(a):
@@ -569,10 +601,13 @@ class Simulation:
         if names is None:
             names = self._guard_names = list(dict.fromkeys(["x", "v"] + [s for s, _ in self.evolved]
                                                            + [r for _, r in self.evolved]))
+        bad = _nonfinite_threaded(self.fields, names, self.n)  # None: the serial scan below
         for name in names:
             a = self.fields[name]
-            # (always as 2-D rows: one compiled signature for every field's shape)
-            i = int(_first_nonfinite(np.ascontiguousarray(a).reshape(a.shape[0], -1))) if a.size else -1
+            if bad is not None:
+                i = bad[1] if name == bad[0] else -1
+            else:  # (always as 2-D rows: one compiled signature for every field's shape)
+                i = int(_first_nonfinite(np.ascontiguousarray(a).reshape(a.shape[0], -1))) if a.size else -1
             if i >= 0:
                 raise SimulationError(
                     f"non-finite {name} ({self.specs[name].description}) at particle {i}: {a[i]!r}; the run is "
@@ -766,8 +801,7 @@ class Simulation:
                     backup = self.exchange.before_step(self, backup)
                 self._maybe_reorder()
                 dt = self._next_dt(end_time, next_out, min_dt)
-                for k, a in backup.items():
-                    np.copyto(a, self.fields[k])
+                _copy_backup(backup, self.fields, self.n)
                 b_time, b_step = self.time, self.step
                 self._advance(dt, t0)
                 steps_here += 1

@@ -1,0 +1,90 @@
+"""Threaded passes over several per-particle fields at once, for the parts of a step that were serial on
+several threads: the blow-up guard's scan for non-finite values and the step's backup copies
+(:meth:`sphframe.simulation.Simulation.check_finite`, :meth:`~sphframe.simulation.Simulation._run`).
+
+Each is **one** parallel region for all the fields (not one per field): a ``prange`` over ``nchunks``
+contiguous ranges of entries, each thread doing its range of every field.  Their results are those of the
+serial code they replace, exactly:
+
+* :func:`first_nonfinite_fields` returns the field (in the order given) and the row of the first
+  non-finite entry in C order, as scanning the fields one after the other with
+  ``simulation._first_nonfinite`` does (each range is scanned in order; the first range with a hit gives
+  the answer);
+* :func:`copy_fields` copies entry by entry (``np.copyto`` of each field).
+
+docs/performance.md, "Two threads at 40 000, session 9".
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .flags import JIT, PARALLEL
+
+
+@numba.njit(**JIT)
+def first_nonfinite_range(flat, k0, k1):
+    """Index of the first non-finite entry of ``flat[k0:k1]``, or -1: blocks of 8 entries summed as
+    ``a_k * 0`` (0 for a finite entry, NaN for an infinite or NaN one) in four independent sums, a
+    block searched entry by entry only when its sum is not 0 (the scan of ``simulation._first_nonfinite``
+    on a range)."""
+    nb = k1 - (k1 - k0) % 8
+    for b in range(k0, nb, 8):
+        s0 = flat[b] * 0.0 + flat[b + 4] * 0.0
+        s1 = flat[b + 1] * 0.0 + flat[b + 5] * 0.0
+        s2 = flat[b + 2] * 0.0 + flat[b + 6] * 0.0
+        s3 = flat[b + 3] * 0.0 + flat[b + 7] * 0.0
+        if (s0 + s1) + (s2 + s3) != 0.0:
+            for k in range(b, b + 8):
+                if not np.isfinite(flat[k]):
+                    return k
+    for k in range(nb, k1):
+        if not np.isfinite(flat[k]):
+            return k
+    return -1
+
+
+@numba.njit(**PARALLEL)
+def first_nonfinite_fields(arrays, nchunks):
+    """``(f, i)``: the first field ``arrays[f]`` (a tuple of 2-D C-contiguous float arrays, one row per
+    particle) holding a non-finite entry, and the row of its first one in C order; ``(-1, -1)`` if all
+    are finite.  One ``prange`` over ``nchunks`` ranges of every field's entries."""
+    m = len(arrays)
+    nc = max(nchunks, 1)
+    found = np.empty((nc, m), np.int64)
+    for c in numba.prange(nc):
+        for f in range(m):
+            flat = arrays[f].reshape(-1)
+            size = flat.shape[0]
+            found[c, f] = first_nonfinite_range(flat, (size * c) // nc, (size * (c + 1)) // nc)
+    for f in range(m):
+        for c in range(nc):
+            k = found[c, f]
+            if k >= 0:
+                return f, k // max(arrays[f].shape[1], 1)
+    return -1, -1
+
+
+@numba.njit(**PARALLEL)
+def copy_fields(dsts, srcs, nchunks):
+    """``dsts[f][:] = srcs[f]`` for every field (tuples of 1-D C-contiguous float arrays of equal sizes
+    pairwise), in one ``prange`` over ``nchunks`` ranges of every field's entries."""
+    nc = max(nchunks, 1)
+    for c in numba.prange(nc):
+        for f in range(len(dsts)):
+            d = dsts[f]
+            s = srcs[f]
+            size = d.shape[0]
+            for k in range((size * c) // nc, (size * (c + 1)) // nc):
+                d[k] = s[k]
+
+
+def rows_2d(a):
+    """``a`` as a 2-D C-contiguous array with one row per particle (a view where ``a`` is C-contiguous)."""
+    return np.ascontiguousarray(a).reshape(a.shape[0], -1)
+
+
+def threaded_ok(arrays) -> bool:
+    """Whether :func:`first_nonfinite_fields` / :func:`copy_fields` take these arrays: all float64 and
+    C-contiguous (one compiled signature per number of fields)."""
+    return all(a.dtype == np.float64 and a.flags.c_contiguous for a in arrays)
