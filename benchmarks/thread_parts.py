@@ -91,7 +91,7 @@ def parts(sim, steps, reps):
     out["tests_per_step"] = calls[0] / steps
     f = sim.fields
     x = f["x"]
-    with sim._on_threads():
+    with sim.on_threads():
         npair = 0
         for k, lp in enumerate(sim.loops):
             half = sim.half_list(lp)
@@ -116,9 +116,8 @@ def parts(sim, steps, reps):
         out["guard"] = _best(sim.check_finite, reps, "guard")
         backup = {k: f[k].copy() for k in sim._saved_fields(None)}
 
-        def copy_backup():
-            for k, a in backup.items():
-                np.copyto(a, f[k])
+        def copy_backup():  # as the time loop does (one threaded pass on several threads, perf9)
+            S._copy_backup(backup, f, sim.n)
 
         out["backup"] = _best(copy_backup, reps, "backup")
         saved = {k: a.copy() for k, a in f.items()}
