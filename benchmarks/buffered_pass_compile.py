@@ -9,10 +9,13 @@ The loop is one term's (``sphframe.testing.evaluate_op``, 2D, one periodic axis)
 (text edits of its ``_loop_0_symb``, the rest of the module unchanged):
 
 * ``as generated``: pass 1 (zero the rates, ``init``), pass 2 (the chunks' pairs), pass 3 (the buffers' sums,
-  ``post``, particle operations), each a ``prange``;
-* ``pass N serial``: that pass a plain ``range`` loop; ``passes 1+3 serial``; ``all serial``;
-* ``np.zeros buffers``: the buffers allocated with ``np.zeros`` (as before perf9: one more parallel region per
-  written field) instead of ``np.empty`` and zeroed by their chunk.
+  ``post``, particle operations), each a ``prange`` where the loop has it (since perf9 a loop without
+  ``post`` parts or particle operations has no pass 3: ``_loop_k_symb_run`` sums the buffers with
+  ``rowwise.add_chunk_buffers``);
+* ``... serial``: that pass a plain ``range`` loop; ``passes 1+3 serial``; ``all serial``;
+* ``np.zeros buffers`` (only on the shape of commit 8852126, which allocated the buffers inside): the buffers
+  allocated with ``np.zeros`` (main's shape before perf9: one more parallel region per written field)
+  instead of ``np.empty`` and zeroed by their chunk.
 
 Each child first compiles the serial ``_loop_0_sym`` (the parts, the kernel: shared by every variant) and then
 times ``_loop_0_symb``'s compile and first call.  Not a shape to run: a serial pass changes nothing in the
@@ -73,8 +76,12 @@ consts = [p for p in params[4:] if not p.startswith("F_")]
 args += [(0.1,) if c.startswith("C_") else default_kernel(0.1).constants(2, 0.1) for c in consts]
 m._loop_0_sym(*m.loop_0_args(*args))
 a = m.loop_0_args(*args)
+chunks = np.array([0, n // 2, n], np.int64)
 c0 = time.process_time()
-m._loop_0_symb(*a, np.array([0, n // 2, n], np.int64))
+if hasattr(m, "_loop_0_symb_run"):  # perf9: the buffers allocated, and summed where no post part needs them, outside
+    m._loop_0_symb_run(*a, chunks)
+else:
+    m._loop_0_symb(*a, chunks)
 print(time.process_time() - c0)
 """
 
@@ -97,13 +104,17 @@ def variants(src: str) -> dict:
         return "\n".join(out)
 
     shapes = {"as generated": body}
-    names = ["pass 1", "pass 2", "pass 3"] if len(par) == 3 else ["pass 2", "pass 3"]
-    for k, nm in enumerate(names):
-        shapes[f"{nm} serial"] = serial(k)
-    if len(par) == 3:
+    kinds = ["pass 2 (chunks)" if "prange(nt)" in lines[k] else "pass over the particles" for k in par]
+    first = kinds.index("pass 2 (chunks)")
+    labels = [("pass 1 (zero, init)" if k < first else "pass 3 (sums, post)") if kind != "pass 2 (chunks)" else kind
+              for k, kind in enumerate(kinds)]
+    for k, label in enumerate(labels):
+        shapes[f"{label} serial"] = serial(k)
+    if len(par) > 2:
         shapes["passes 1+3 serial"] = serial(0, 2)
     shapes["all serial"] = serial(*range(len(par)))
-    shapes["np.zeros buffers"] = zeros()
+    if any("= np.empty((max(nt - 1, 1),)" in line for line in lines):  # commit 8852126's shape
+        shapes["np.zeros buffers"] = zeros()
     return {k: head + "def _loop_0_symb" + v + "\n\n\ndef loop_0(" + tail for k, v in shapes.items()}
 
 

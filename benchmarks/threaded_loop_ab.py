@@ -46,7 +46,7 @@ def variants(sim):
         return getattr(mod, name + "_args")(f["x"], sim._box, *lst, *[f[k] for k in lp.field_names], *lp.const_args)
 
     a_full, a_half = args(full), args(half)
-    g, s, p, b = (getattr(mod, "_" + name + v) for v in ("", "_sym", "_symp", "_symb"))
+    g, s, p, b = (getattr(mod, "_" + name + v) for v in ("", "_sym", "_symp", "_symb_run"))
 
     def buffers():
         return b(*a_half, row_chunks(half[0], 2))

@@ -21,7 +21,8 @@ import sys
 import numpy as np
 
 TERMS = ["summation_density", "continuity_density", "pressure_gradient", "morris_viscosity",
-         "velocity_gradient", "monaghan_artificial_viscosity"]
+         "velocity_gradient", "velocity_gradient:m_over_rho_i", "monaghan_artificial_viscosity"]
+#: parameters of a term (``name:form`` entries take ``form``: velocity_gradient's m_over_rho_i has a post part)
 PARAMS = {"morris_viscosity": {"nu": 0.1}}
 
 
@@ -36,8 +37,9 @@ def run(terms, n):
     ctx = make_context(default_kernel(h=0.05), 2, bounds=[(0.0, 1.0)] * 2, periodic=(True, False), dp=0.02)
     out = {}
     for name in terms:
-        T = reg.get("term", name)
-        op = T(T.Params.model_validate(PARAMS.get(name, {})), ctx)
+        term, _, form_name = name.partition(":")
+        T = reg.get("term", term)
+        op = T(T.Params.model_validate(dict(PARAMS.get(term, {}), **({"form": form_name} if form_name else {}))), ctx)
         base = random_fields(op, n, 2, np.random.default_rng(7))
         for form in ("buffered", "coloured", "entry2"):
             f = {k: v.copy() for k, v in base.items()}

@@ -7,7 +7,8 @@ leapfrog), built on one thread and run 20 steps.  Then, on the current state, on
 minimum of R calls), the pair loop's variants called directly:
 
 * ``serial``: ``_loop_k_sym``, what one thread runs;
-* ``buffered``: ``_loop_k_symb`` with the T chunks a T-thread run uses (``colouring.row_chunks``): the whole
+* ``buffered``: ``_loop_k_symb_run`` (the compiled ``_loop_k_symb``, its buffers and their sums) with the T chunks
+  a T-thread run uses (``colouring.row_chunks``): the whole
   work of a T-thread call, done by one thread;
 * ``chunk t``: ``_loop_k_symb`` with only chunk t's rows in pass 2 (the other chunks empty): the pair work of
   thread t, plus the passes every thread shares;
@@ -71,7 +72,7 @@ def measure(nx, reps, threads):
     sim.run(max_steps=20)
     mod, name, args, start, idx = pair_loop(sim)
     n = sim.n
-    sym, symb = getattr(mod, f"_{name}_sym"), getattr(mod, f"_{name}_symb")
+    sym, symb = getattr(mod, f"_{name}_sym"), getattr(mod, f"_{name}_symb_run")
     chunks = row_chunks(start, threads)
     out = {"n": n, "threads": threads, "chunks": chunks.tolist()}
     out["rows"] = np.diff(chunks).tolist()

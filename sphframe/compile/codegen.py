@@ -58,6 +58,7 @@ import numba
 
 from .. import __version__
 from . import colouring as _colouring  # noqa: F401  (its source is in every fingerprint)
+from . import rowwise as _rowwise  # noqa: F401  (the same)
 from . import runtime as _runtime  # noqa: F401  (its source is in every fingerprint)
 from .flags import CacheWarning, cache_dir
 
@@ -156,7 +157,8 @@ def generate(dim: int, periodic: tuple, kernel_cls, plans: list[LoopPlan], field
     if any(symmetric_plan(plan) for plan in plans):
         extra += ["from sphframe.compile.runtime import serial as _serial, coloured as _coloured, threads as _threads",
                   "from sphframe.compile.colouring import colour_blocks as _colour, empty_schedule as _sched0, "
-                  "row_chunks as _chunks, empty_chunks as _chunks0"]
+                  "row_chunks as _chunks, empty_chunks as _chunks0",
+                  "from sphframe.compile.rowwise import chunk_buffers as _bufs, add_chunk_buffers as _addbufs"]
     src = module_source("sphframe.compile.codegen.generate", imports, lines, extra_imports=extra)
     modules = {mod for mod, _ in imports} | _GENERATOR_MODULES
     return src, fingerprint(src, modules), entry_points
@@ -256,15 +258,16 @@ def _loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, field_order, ops, cal
             lines += _symmetric_loop_lines(plan, dim, periodic, kernel_cls, call_v, kf, kdf, name, inner, pre,
                                            parallel)
         lines += _buffered_loop_lines(plan, dim, periodic, kernel_cls, call_sym[2], kf, kdf, name, inner, pre, ops)
-    lines += _entry_lines(name, outer, w_fields, r_fields, consts, call_sym is not None)
+    lines += _entry_lines(name, outer, w_fields, r_fields, consts, call_sym is not None,
+                          _pair_written(plan, ops) if call_sym is not None else ())
     return lines, (name, fields_used, optags, list(plan.hs))
 
 
-def _entry_lines(name, outer, w_fields, r_fields, consts, symmetric: bool) -> list[str]:
+def _entry_lines(name, outer, w_fields, r_fields, consts, symmetric: bool, pair_written=()) -> list[str]:
     """The entry point ``loop_k`` (read-only views of the fields the loop only reads, then the compiled
     variant) and ``loop_k_args`` (its arguments); for a loop with symmetric variants also
-    ``loop_k_symb_args`` and ``loop_k_symp_args`` (those of the threaded variants, with a stand-in
-    schedule: for compiling them)."""
+    ``loop_k_symb_args`` and ``loop_k_symp_args`` (those of the compiled threaded variants, with a stand-in
+    schedule and, for ``_loop_k_symb``, stand-in buffers of the ``pair_written`` fields: for compiling them)."""
     call_args = ["_ro(x)", "box", "nbr_start", "nbr_idx"] + [f"F_{f}" for f in w_fields]
     call_args += [f"_ro(F_{f})" for f in r_fields] + consts
     args = ", ".join(call_args)
@@ -275,11 +278,12 @@ def _entry_lines(name, outer, w_fields, r_fields, consts, symmetric: bool) -> li
                   f"            return _{name}_sym({args})",
                   "        if _coloured():",
                   f"            return _{name}_symp({args}, *_colour(nbr_start, nbr_idx))",
-                  f"        return _{name}_symb({args}, _chunks(nbr_start, _threads()))"]
+                  f"        return _{name}_symb_run({args}, _chunks(nbr_start, _threads()))"]
     lines += [f"    return _{name}({args})", "", ""]
     lines += [f"def {name}_args({', '.join(outer)}):", f"    return ({args},)", "", ""]
     if symmetric:
-        lines += [f"def {name}_symb_args({', '.join(outer)}):", f"    return ({args}, _chunks0())", "", ""]
+        stand = "".join(f", _bufs(F_{f}, 2)" for f in pair_written)
+        lines += [f"def {name}_symb_args({', '.join(outer)}):", f"    return ({args}, _chunks0(){stand})", "", ""]
         lines += [f"def {name}_symp_args({', '.join(outer)}):", f"    return ({args}, *_sched0())", "", ""]
     return lines
 
@@ -417,35 +421,46 @@ def _symmetric_loop_lines(plan: LoopPlan, dim, periodic, kernel_cls, call, kf, k
     return lines
 
 
-def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, inner, pre, ops) -> list[str]:
-    """``_loop_k_symb`` (``_PARALLEL``), the symmetric variant for several threads with **per-thread
-    accumulation buffers** (argument ``chunks``: the row bounds of one chunk per thread, with equal
-    numbers of pairs, :func:`sphframe.compile.colouring.row_chunks`):
-
-    1. the rates zeroed and the ``init`` parts, in a ``prange`` over the particles;
-    2. a ``prange`` over the chunks: chunk 0 adds its pairs' contributions (to i and to j, wherever j
-       is) into the fields themselves, chunk t > 0 into ``B_f[t - 1]``, a copy of each field ``f`` the
-       pair parts write, which chunk t zeroes first (allocated with ``np.empty``: ``np.zeros`` would be a
-       parallel region of its own per field); no two chunks write one array, so no two threads write one
-       entry;
-    3. a ``prange`` over the particles: ``f[i] += B_f[0][i] + ...`` (in chunk order), then the ``post``
-       parts and the particle operations (the sums of i are complete).
-
-    Race-free and deterministic for a given number of chunks (the chunk bounds depend on the list and
-    the thread count only), whatever the particle order.  Not bit-identical to the serial form: a
-    particle's terms from the other chunks are summed in their buffer and added at the end, not in
-    ascending j.  Costs one zeroed copy per extra thread of the fields the pair parts write."""
+def _pair_written(plan, ops) -> list[str]:
+    """The fields a loop's pair parts write (in the order they appear): those the buffered variant keeps a
+    per-chunk copy of."""
     wp = []
     for item in plan.pair_ops:
         op = ops.get(item[0])
         writes = set(op.writes) if op is not None else set(item[2])
         wp += [f for f in item[2] if f in writes and f not in wp]
-    lines = ["@numba.njit(**_PARALLEL)", f"def _{name}_symb({', '.join(inner + ['chunks'])}):"]
+    return wp
+
+
+def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, inner, pre, ops) -> list[str]:
+    """``_loop_k_symb`` (``_PARALLEL``), the symmetric variant for several threads with **per-thread
+    accumulation buffers** (argument ``chunks``: the row bounds of one chunk per thread, with equal
+    numbers of pairs, :func:`sphframe.compile.colouring.row_chunks`; then ``B_f``, one buffer array per
+    field ``f`` the pair parts write, ``(max(nt - 1, 1),) + f.shape``, uninitialised), and
+    ``_loop_k_symb_run`` (plain Python), which allocates the buffers, calls it, and adds them up:
+
+    1. the rates zeroed and the ``init`` parts, in a ``prange`` over the particles;
+    2. a ``prange`` over the chunks: chunk 0 adds its pairs' contributions (to i and to j, wherever j
+       is) into the fields themselves, chunk t > 0 into ``B_f[t - 1]``, which chunk t zeroes first
+       (``np.zeros`` would be a parallel region of its own per field); no two chunks write one array, so
+       no two threads write one entry;
+    3. ``f[i] += B_f[0][i] + ...`` (in chunk order), then the ``post`` parts and the particle operations
+       (the sums of i are complete): where the loop has ``post`` parts or particle operations, a third
+       ``prange`` over the particles in ``_loop_k_symb``; where it has none (most pair loops), the sums
+       alone, by :func:`sphframe.compile.rowwise.add_chunk_buffers` from ``_loop_k_symb_run``: one
+       function compiled once for every loop (and cached), not a ``prange`` compiled into each loop, whose
+       cold compile cost about 1.4 s of CPU per loop (docs/performance.md, "Two threads at 40 000,
+       session 9").  The same additions in the same order either way.
+
+    Race-free and deterministic for a given number of chunks (the chunk bounds depend on the list and
+    the thread count only), whatever the particle order.  Not bit-identical to the serial form: a
+    particle's terms from the other chunks are summed in their buffer and added at the end, not in
+    ascending j.  Costs one copy per extra thread of the fields the pair parts write."""
+    wp = _pair_written(plan, ops)
+    bufs = [f"B_{f}" for f in wp]
+    lines = ["@numba.njit(**_PARALLEL)", f"def _{name}_symb({', '.join(inner + ['chunks'] + bufs)}):"]
     lines += pre
     lines += ["    n = x.shape[0]", "    nt = chunks.shape[0] - 1"]
-    # not np.zeros: with parallel=True each would be a parallel region of its own (a fork and a barrier
-    # per call, and a gufunc compiled per field); each chunk zeroes its own buffer in pass 2 instead
-    lines += [f"    B_{f} = np.empty((max(nt - 1, 1),) + F_{f}.shape)" for f in wp]
     each = ["    for ii in numba.prange(n):", "        i = np.int64(ii)"]
     first = _zero_rates_body(plan, dim)
     for item in plan.pair_ops:
@@ -465,17 +480,28 @@ def _buffered_loop_lines(plan, dim, periodic, kernel_cls, call, kf, kdf, name, i
     lines.append("            for kk in range(nbr_start[i], nbr_start[i + 1]):")
     gcall = functools.partial(call, written="G_")
     lines += ["                " + s for s in _neighbour_lines(plan, dim, periodic, kernel_cls, gcall, kf, kdf, True)]
-    # rows of each field and buffer as flat vectors (any per-particle shape), for the sums
-    lines += [f"    V_{f} = F_{f}.reshape(n, F_{f}.size // max(n, 1))" for f in wp]
-    lines += [f"    W_{f} = B_{f}.reshape(B_{f}.shape[0], n, F_{f}.size // max(n, 1))" for f in wp]
     last = []
-    for f in wp:
-        last += ["for t in range(nt - 1):", f"    for e in range(V_{f}.shape[1]):", f"        V_{f}[i, e] += W_{f}[t, i, e]"]
     for item in plan.pair_ops:
         if item[1].post is not None:
             last += call(item, "post", "i")
     last += _particle_body(plan, call)
-    lines += each + ["        " + s for s in last]
+    inside = bool(last)  # the sums in a third prange here, before the post parts; else in the runner
+    if inside:
+        # rows of each field and buffer as flat vectors (any per-particle shape), for the sums
+        lines += [f"    V_{f} = F_{f}.reshape(n, F_{f}.size // max(n, 1))" for f in wp]
+        lines += [f"    W_{f} = B_{f}.reshape(B_{f}.shape[0], n, F_{f}.size // max(n, 1))" for f in wp]
+        sums = []
+        for f in wp:
+            sums += ["for t in range(nt - 1):", f"    for e in range(V_{f}.shape[1]):",
+                     f"        V_{f}[i, e] += W_{f}[t, i, e]"]
+        lines += each + ["        " + s for s in sums + last]
+    lines += ["", ""]
+    lines += [f"def _{name}_symb_run({', '.join(inner + ['chunks'])}):",
+              "    nt = chunks.shape[0] - 1"]
+    lines += [f"    B_{f} = _bufs(F_{f}, nt)" for f in wp]
+    lines.append(f"    _{name}_symb({', '.join(inner + ['chunks'] + bufs)})")
+    if wp and not inside:
+        lines.append(f"    _addbufs(({''.join(f'F_{f}, ' for f in wp)}), ({''.join(b + ', ' for b in bufs)}), nt - 1)")
     lines += ["", ""]
     return lines
 
@@ -495,7 +521,8 @@ def _particle_body(plan: LoopPlan, call) -> list[str]:
 
 
 #: modules every generated module depends on (their source is part of its fingerprint)
-_GENERATOR_MODULES = {"sphframe.compile.flags", "sphframe.compile.runtime", "sphframe.compile.colouring"}
+_GENERATOR_MODULES = {"sphframe.compile.flags", "sphframe.compile.runtime", "sphframe.compile.colouring",
+                      "sphframe.compile.rowwise"}
 
 
 def module_source(generator: str, imports: dict, body: list[str], extra_imports=()) -> str:

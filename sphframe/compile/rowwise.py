@@ -10,7 +10,10 @@ serial code they replace, exactly:
   non-finite entry in C order, as scanning the fields one after the other with
   ``simulation._first_nonfinite`` does (each range is scanned in order; the first range with a hit gives
   the answer);
-* :func:`copy_fields` copies entry by entry (``np.copyto`` of each field).
+* :func:`copy_fields` copies entry by entry (``np.copyto`` of each field);
+* :func:`add_chunk_buffers` adds the per-chunk buffers of the buffered symmetric pair loops into their
+  fields, for each entry in chunk order (what pass 3 of ``_loop_k_symb`` did inside each loop,
+  :func:`sphframe.compile.codegen._buffered_loop_lines`): one compiled function shared by every loop.
 
 docs/performance.md, "Two threads at 40 000, session 9".
 """
@@ -77,6 +80,42 @@ def copy_fields(dsts, srcs, nchunks):
             size = d.shape[0]
             for k in range((size * c) // nc, (size * (c + 1)) // nc):
                 d[k] = s[k]
+
+
+@numba.njit(**PARALLEL)
+def _add_buffers(vs, ws, m):
+    """``vs[f][i, e] += ws[f][t, i, e]`` for t = 0 .. m - 1 in order, field after field, in a ``prange`` over
+    the rows ``i`` (``vs``: 2-D rows of the fields, ``ws``: 3-D buffers, tuples of float64 C arrays)."""
+    n = vs[0].shape[0]
+    for ii in numba.prange(n):
+        i = np.int64(ii)
+        for f in range(len(vs)):
+            v = vs[f]
+            w = ws[f]
+            for t in range(m):
+                for e in range(v.shape[1]):
+                    v[i, e] += w[t, i, e]
+
+
+def chunk_buffers(field, nt):
+    """The per-chunk buffers of one field for a buffered symmetric loop on ``nt`` chunks: an uninitialised
+    ``(max(nt - 1, 1),) + field.shape`` float64 array (chunk t > 0 zeroes ``[t - 1]`` itself)."""
+    return np.empty((max(nt - 1, 1),) + field.shape)
+
+
+def add_chunk_buffers(fields, buffers, m):
+    """``field += buffers[0] + ... + buffers[m - 1]`` for each field and its buffers, entry by entry in
+    that order (as ``for t: field += buffer[t]``): one threaded pass over the particles for all the fields
+    (:func:`_add_buffers`), or NumPy where a field is not a float64 C-contiguous array."""
+    if m <= 0 or not fields or fields[0].shape[0] == 0:
+        return
+    n = fields[0].shape[0]
+    if not (threaded_ok(fields) and threaded_ok(buffers)):
+        for f, b in zip(fields, buffers):
+            for t in range(m):
+                f += b[t]
+        return
+    _add_buffers(tuple(f.reshape(n, -1) for f in fields), tuple(b.reshape(b.shape[0], n, -1) for b in buffers), m)
 
 
 def rows_2d(a):

@@ -102,8 +102,8 @@ def _variant(mod, name, form):
         jit = getattr(mod, f"_{name}_symp")
         return (lambda *a: jit(*args(*a), *colour_blocks(a[2], a[3]))), True
     if form == "buffered" and has_sym:  # per-chunk buffers: 3 chunks, whatever the thread count
-        jit = getattr(mod, f"_{name}_symb")
-        return (lambda *a: jit(*args(*a), row_chunks(a[2], 3))), True
+        run = getattr(mod, f"_{name}_symb_run")  # the compiled variant, its buffers and their sums
+        return (lambda *a: run(*args(*a), row_chunks(a[2], 3))), True
     sym = form == "symmetric" and has_sym
     jit = getattr(mod, f"_{name}_sym" if sym else f"_{name}")
     return (lambda *a: jit(*args(*a))), sym
