@@ -22,6 +22,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from . import runtime as _runtime
 from .flags import JIT, PARALLEL
 
 
@@ -83,18 +84,22 @@ def copy_fields(dsts, srcs, nchunks):
 
 
 @numba.njit(**PARALLEL)
-def _add_buffers(vs, ws, m):
-    """``vs[f][i, e] += ws[f][t, i, e]`` for t = 0 .. m - 1 in order, field after field, in a ``prange`` over
-    the rows ``i`` (``vs``: 2-D rows of the fields, ``ws``: 3-D buffers, tuples of float64 C arrays)."""
-    n = vs[0].shape[0]
-    for ii in numba.prange(n):
-        i = np.int64(ii)
+def _add_buffers(vs, ws, m, nchunks):
+    """``vs[f][k] += ws[f][t, k]`` for t = 0 .. m - 1 in that order for every entry k, field after field
+    (``vs``: the fields as flat vectors, ``ws``: their buffers as ``(copies, entries)``, tuples of float64 C
+    arrays), in one ``prange`` over ``nchunks`` contiguous ranges of entries (each range's loops contiguous,
+    the tuple read once per range and field)."""
+    nc = max(nchunks, 1)
+    for c in numba.prange(nc):
         for f in range(len(vs)):
             v = vs[f]
             w = ws[f]
+            size = v.shape[0]
+            k0 = (size * c) // nc
+            k1 = (size * (c + 1)) // nc
             for t in range(m):
-                for e in range(v.shape[1]):
-                    v[i, e] += w[t, i, e]
+                for k in range(k0, k1):
+                    v[k] += w[t, k]
 
 
 def chunk_buffers(field, nt):
@@ -105,17 +110,17 @@ def chunk_buffers(field, nt):
 
 def add_chunk_buffers(fields, buffers, m):
     """``field += buffers[0] + ... + buffers[m - 1]`` for each field and its buffers, entry by entry in
-    that order (as ``for t: field += buffer[t]``): one threaded pass over the particles for all the fields
+    that order (as ``for t: field += buffer[t]``): one parallel region for all the fields
     (:func:`_add_buffers`), or NumPy where a field is not a float64 C-contiguous array."""
     if m <= 0 or not fields or fields[0].shape[0] == 0:
         return
-    n = fields[0].shape[0]
     if not (threaded_ok(fields) and threaded_ok(buffers)):
         for f, b in zip(fields, buffers):
             for t in range(m):
                 f += b[t]
         return
-    _add_buffers(tuple(f.reshape(n, -1) for f in fields), tuple(b.reshape(b.shape[0], n, -1) for b in buffers), m)
+    _add_buffers(tuple(f.reshape(-1) for f in fields), tuple(b.reshape(b.shape[0], -1) for b in buffers), m,
+                 _runtime.threads())
 
 
 def rows_2d(a):
