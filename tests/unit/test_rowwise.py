@@ -19,10 +19,9 @@ def _serial_first(fields, names):
 def test_first_nonfinite_fields_matches_the_serial_scan(nchunks):
     rng = np.random.default_rng(3)
     n = 101
-    names = ["x", "v", "rho", "T"]
+    names = ["x", "v", "T"]  # (three fields: the guard test's signature, one compile)
     for trial in range(40):
-        fields = {"x": rng.normal(size=(n, 2)), "v": rng.normal(size=(n, 3)), "rho": rng.normal(size=n),
-                  "T": rng.normal(size=(n, 2, 2))}
+        fields = {"x": rng.normal(size=(n, 2)), "v": rng.normal(size=(n, 3)), "T": rng.normal(size=(n, 2, 2))}
         for _ in range(trial % 4):  # 0 to 3 bad entries anywhere
             name = names[rng.integers(len(names))]
             flat = fields[name].reshape(-1)
@@ -63,3 +62,21 @@ def test_backup_copies_threaded_equal_copyto(monkeypatch):
         dst = tuple(np.zeros(a.size) for a in fields.values())
         rowwise.copy_fields(dst, tuple(a.reshape(-1) for a in fields.values()), nchunks)
         assert all(np.array_equal(d, a.reshape(-1)) for d, a in zip(dst, fields.values()))
+
+
+def test_chunk_buffers_summed_as_numpy_in_chunk_order():
+    rng = np.random.default_rng(8)
+    n = 53
+    for m in (1, 2, 3):
+        fields = [rng.normal(size=n), rng.normal(size=(n, 2)), rng.normal(size=(n, 2, 2))]
+        buffers = [rng.normal(size=(m,) + f.shape) for f in fields]
+        want = [f.copy() for f in fields]
+        for f, b in zip(want, buffers):
+            for t in range(m):  # each entry: + b[0], then + b[1], ... (the loop's order)
+                f += b[t]
+        with runtime.pinned(3):  # three ranges of entries, whatever numba runs them on
+            rowwise.add_chunk_buffers(fields, buffers, m)
+        assert all(np.array_equal(f, w) for f, w in zip(fields, want))
+    f32 = [np.ones(n, np.float32)]  # not float64: the NumPy fallback, the same sums
+    rowwise.add_chunk_buffers(f32, [np.full((1, n), 0.5)], 1)
+    assert np.array_equal(f32[0], np.full(n, 1.5, np.float32))

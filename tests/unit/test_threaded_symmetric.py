@@ -94,10 +94,11 @@ def test_half_lists_hold_only_j_greater_than_i():
 
 
 #: terms with an init part and a non-rate output (rho); with a tensor output and an init part
-THREADED = [("summation_density", {}), ("velocity_gradient", {})]
+THREADED = [("summation_density", {}), ("velocity_gradient", {}),
+            ("velocity_gradient", {"form": "m_over_rho_i"})]  # a post part: the buffers' sums stay in the loop
 
 
-@pytest.mark.parametrize("name,params", THREADED, ids=[n for n, _ in THREADED])
+@pytest.mark.parametrize("name,params", THREADED, ids=[n + "".join(f"-{v}" for v in p.values()) for n, p in THREADED])
 def test_threaded_forms_agree_with_the_serial_form(name, params):
     K = REG.get("kernel", "quintic_spline")
     ctx = make_context(K(K.Params(support=0.06)), 2, bounds=[(0.0, 1.0), (0.0, 1.0)], periodic=(True, False),
