@@ -94,11 +94,10 @@ def test_half_lists_hold_only_j_greater_than_i():
 
 
 #: terms with an init part and a non-rate output (rho); with a tensor output and an init part
-THREADED = [("summation_density", {}), ("velocity_gradient", {}),
-            ("velocity_gradient", {"form": "m_over_rho_i"})]  # a post part: the buffers' sums stay in the loop
+THREADED = [("summation_density", {}), ("velocity_gradient", {})]
 
 
-@pytest.mark.parametrize("name,params", THREADED, ids=[n + "".join(f"-{v}" for v in p.values()) for n, p in THREADED])
+@pytest.mark.parametrize("name,params", THREADED, ids=[n for n, _ in THREADED])
 def test_threaded_forms_agree_with_the_serial_form(name, params):
     K = REG.get("kernel", "quintic_spline")
     ctx = make_context(K(K.Params(support=0.06)), 2, bounds=[(0.0, 1.0), (0.0, 1.0)], periodic=(True, False),
@@ -130,6 +129,37 @@ def test_threaded_forms_agree_with_the_serial_form(name, params):
             t = out[form][0][w]
             np.testing.assert_allclose(t, s, rtol=1e-12, atol=1e-12 * scale, err_msg=f"{form}: {w}")
             assert np.array_equal(t, out[form][1][w]), f"{form}: {w}"  # deterministic
+
+
+def test_buffered_form_with_a_post_part_agrees_with_the_serial_form():
+    """A loop with a ``post`` part keeps the buffers' sums in its third ``prange`` (the others sum them with
+    ``rowwise.add_chunk_buffers`` after the loop): velocity_gradient's m_over_rho_i form, buffered on 3 chunks
+    against the serial symmetric form, to round-off, and deterministic."""
+    K = REG.get("kernel", "quintic_spline")
+    ctx = make_context(K(K.Params(support=0.06)), 2, bounds=[(0.0, 1.0), (0.0, 1.0)], periodic=(True, False),
+                       dp=0.02)
+    T = REG.get("term", "velocity_gradient")
+    op = T(T.Params.model_validate({"form": "m_over_rho_i"}), ctx)
+    assert op.compiled().post is not None and op.compiled().pair_symmetric is not None
+    rng = np.random.default_rng(4)
+    x = rng.uniform(0.0, 1.0, (1200, 2))
+    fields = {"x": x}
+    for f in dict.fromkeys(op.arrays):
+        fields[f] = rng.uniform(0.5, 1.5, CORE_FIELDS[f].array_shape(len(x), 2)) if f in CORE_FIELDS else None
+    fields = {k: v for k, v in fields.items() if v is not None}
+    for fs in op.new_fields:
+        fields.setdefault(fs.name, rng.uniform(0.5, 1.5, fs.array_shape(len(x), 2)))
+    out = {}
+    for form in ("symmetric", "buffered", "buffered"):
+        f = {k: v.copy() for k, v in fields.items()}
+        evaluate_op(op, f, ctx, form=form)
+        out.setdefault(form, []).append(f)
+    for w in dict.fromkeys(op.writes):
+        s = out["symmetric"][0][w]
+        scale = np.max(np.abs(s))
+        assert scale > 0 and not np.array_equal(s, fields[w]), w
+        np.testing.assert_allclose(out["buffered"][0][w], s, rtol=1e-12, atol=1e-12 * scale, err_msg=w)
+        assert np.array_equal(out["buffered"][0][w], out["buffered"][1][w]), w
 
 
 def test_thread_count_pinned_and_capped(monkeypatch):
