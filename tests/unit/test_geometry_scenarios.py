@@ -42,7 +42,7 @@ WALLED = ["domain.bounds=[[-12.0, 12.0], [-18.0, 18.0]]", "boundaries.1={name: n
 
 @pytest.mark.parametrize("wall", ["no_slip_wall", "solid_wall"])
 def test_wall_thickness_covers_the_vdw_cohesion_range(wall):
-    """The vdW slab (Lucy kernel, support 3; cohesion H = 6) between walls: the wall is as deep as the
+    """The vdW slab (Wendland C2, support 3; cohesion support 6) between walls: the wall is as deep as the
     cohesion range (8 layers of 0.75), not the kernel support (4 layers)."""
     over = WALLED if wall == "no_slip_wall" else [
         "domain.bounds=[[-12.0, 12.0], [-18.0, 18.0]]",
