@@ -145,25 +145,13 @@ def _first_nonfinite(a):
 
     Scans blocks of 8 entries with four independent sums of ``a_k * 0`` (0 for a finite entry,
     NaN for an infinite or NaN one), which the CPU overlaps, and searches a block entry by entry
-    only when its sum is not 0: the same answer as testing every entry in turn.
+    only when its sum is not 0: the same answer as testing every entry in turn
+    (:func:`sphframe.compile.rowwise.first_nonfinite_range` over all entries).
     """
     flat = a.reshape(-1)
     per = flat.size // a.shape[0] if a.shape[0] else 1
-    m = flat.size
-    nb = m - m % 8
-    for b in range(0, nb, 8):
-        s0 = flat[b] * 0.0 + flat[b + 4] * 0.0
-        s1 = flat[b + 1] * 0.0 + flat[b + 5] * 0.0
-        s2 = flat[b + 2] * 0.0 + flat[b + 6] * 0.0
-        s3 = flat[b + 3] * 0.0 + flat[b + 7] * 0.0
-        if (s0 + s1) + (s2 + s3) != 0.0:
-            for k in range(b, b + 8):
-                if not np.isfinite(flat[k]):
-                    return k // per
-    for k in range(nb, m):
-        if not np.isfinite(flat[k]):
-            return k // per
-    return -1
+    k = _rowwise.first_nonfinite_range(flat, 0, flat.size)
+    return k // per if k >= 0 else -1
 
 
 @njit(**JIT)
