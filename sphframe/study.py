@@ -481,6 +481,20 @@ def _check_varies(varies: list, repeat: int) -> list:
     return varies
 
 
+def _case_label(v, k) -> str:
+    """The progress label of value ``k`` of dimension ``v``: ``name=value`` of its first key, then
+    ``last_part=value`` of every further key whose value changes along the dimension (one per last part:
+    the map's cells show the velocity, the centre and the viscosity, not only the velocity)."""
+    parts, shown = [f"{v.name}={_fmt(v.values[k][0])}"], {v.keys[0].split(".")[-1]}
+    for j, key in enumerate(v.keys[1:], start=1):
+        short = key.split(".")[-1]
+        if short in shown or len({repr(vals[j]) for vals in v.values}) < 2:
+            continue
+        shown.add(short)
+        parts.append(f"{short}={_fmt(v.values[k][j])}")
+    return " ".join(parts)
+
+
 def _case_specs(data, scenario_path, varies, repeat, sets, m, max_steps):
     """The grid's shape, its case indices and one :func:`run_case` spec per case."""
     shape = [len(v.values) for v in varies] + [repeat]
@@ -490,7 +504,7 @@ def _case_specs(data, scenario_path, varies, repeat, sets, m, max_steps):
         ov = list(sets)
         for v, k in zip(varies, idx[:-1]):
             ov += v.overrides(k)
-        label = " ".join(f"{v.name}={_fmt(v.values[k][0])}" for v, k in zip(varies, idx[:-1]))
+        label = " ".join(_case_label(v, k) for v, k in zip(varies, idx[:-1]))
         specs.append({"data": data, "source": str(scenario_path), "overrides": ov, "metric": m.name,
                       "max_steps": max_steps, "label": label + (f" repeat={idx[-1]}" if repeat > 1 else "")})
     return shape, cases, specs

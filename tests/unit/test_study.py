@@ -133,6 +133,21 @@ def test_dimension_names_are_short_and_unique():
     assert vs[2].coord_names == ["n_per_side", "h"]
 
 
+def test_case_labels_show_every_key_that_changes():
+    """The progress label of a dimension of several keys names each key that changes along it (once per last
+    part), not only the first: the collision map's cells differ in velocity, centre and viscosity."""
+    v = st.parse_vary("particles.0.initial_condition.velocity,particles.1.initial_condition.velocity,"
+                      "particles.0.initial_condition.center,terms.2.shear_viscosity,run.threads="
+                      "[[0.5, 0.0],[-0.5, 0.0],[-8, 3],1.0,1],[[0.5, 0.0],[-0.5, 0.0],[-8, 3],0.3,1]")
+    st._dim_names([v])
+    labels = [st._case_label(v, k) for k in range(2)]
+    assert labels[0] != labels[1], labels
+    assert labels == ["velocity=[0.5, 0.0] shear_viscosity=1", "velocity=[0.5, 0.0] shear_viscosity=0.3"], labels
+    w = st.parse_vary("a.n,b.h=[10, 0.1],[20, 0.05]")
+    st._dim_names([w])
+    assert st._case_label(w, 1) == "n=20 h=0.05"
+
+
 def test_pareto_mask():
     cost = np.array([1.0, 2.0, 3.0, 2.5, np.nan, 4.0])
     err = np.array([0.5, 0.2, 0.25, 0.1, 0.01, 0.1])
