@@ -21,6 +21,22 @@ import time
 T_START = time.perf_counter()
 
 
+def support_counts(sim):
+    """Per particle: the pairs (i, j != i) closer than the first pair loop's cut-off in the current positions
+    (minimum image), and the pairs in its neighbour list."""
+    import numpy as np
+
+    lp = [lp for lp in sim.loops if lp.is_pair][0]
+    x = sim.fields["x"]
+    start, idx = sim.neighbours(lp.cutoff)
+    i = np.repeat(np.arange(sim.n), np.diff(start))
+    e = x[i] - x[idx]
+    pm = sim._pmask
+    e[:, pm] -= sim._box[pm] * np.rint(e[:, pm] / sim._box[pm])
+    r = np.sqrt((e * e).sum(1))
+    return float((r < lp.cutoff).sum() / sim.n), float(len(idx) / sim.n)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("scenario")
@@ -80,16 +96,7 @@ def main(argv=None):
         "cutoffs": [lp.cutoff for lp in sim.loops if lp.is_pair],
     }
     if a.count_support:
-        lp = [lp for lp in sim.loops if lp.is_pair][0]
-        x = sim.fields["x"]
-        start, idx = sim.neighbours(lp.cutoff)
-        i = np.repeat(np.arange(sim.n), np.diff(start))
-        e = x[i] - x[idx]
-        pm = sim._pmask
-        e[:, pm] -= sim._box[pm] * np.rint(e[:, pm] / sim._box[pm])
-        r = np.sqrt((e * e).sum(1))
-        out["pairs_in_support_per_particle"] = float((r < lp.cutoff).sum() / sim.n)
-        out["pairs_in_list_per_particle"] = float(len(idx) / sim.n)
+        out["pairs_in_support_per_particle"], out["pairs_in_list_per_particle"] = support_counts(sim)
     if a.loop_repeats:
         import numba
 

@@ -28,20 +28,9 @@ from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-
-def _pairs_in_support(sim) -> float:
-    """Pairs (i, j != i) closer than the pair loop's cut-off, per particle, in the current positions (minimum image)."""
-    import numpy as np
-
-    lp = [lp for lp in sim.loops if lp.is_pair][0]
-    x = sim.fields["x"]
-    start, idx = sim.neighbours(lp.cutoff)
-    i = np.repeat(np.arange(sim.n), np.diff(start))
-    e = x[i] - x[idx]
-    pm = sim._pmask
-    e[:, pm] -= sim._box[pm] * np.rint(e[:, pm] / sim._box[pm])
-    return float((np.sqrt((e * e).sum(1)) < lp.cutoff).sum() / sim.n)
+from _sphframe_worker import support_counts  # noqa: E402  (the count of the PySPH comparison)
 
 
 def profile(nx: int | None, steps: int | None = None) -> dict:
@@ -83,7 +72,7 @@ def profile(nx: int | None, steps: int | None = None) -> dict:
     top = sorted(detail.items(), key=lambda kv: -kv[1])[:12]
     from sphframe.compile import runtime
 
-    support = _pairs_in_support(sim)
+    support = support_counts(sim)[0]
     non_pair = (groups["neighbour list builds"] + groups["other"]) / total
     return {"scene": "drop_formation" if nx is None else f"taylor_green nx={nx}", "n": sim.n, "steps": steps,
             "symmetric": bool(runtime.SYMMETRIC), "list_builds": sim.list_builds - b0,

@@ -268,16 +268,12 @@ def analyze_columns(ds, every_frame=None):
         s = rotation_series(every_frame if full else ds)
     except (ValueError, KeyError):
         return {}, None
-    if full:  # the selected frames' rows of the whole run's series (the time is not thinned in the summary)
-        rows = np.searchsorted(s["time"], np.asarray(ds["time"].values, float))
-        s_rows = {k: (v[rows] if isinstance(v, np.ndarray) and v.shape[:1] == s["time"].shape else v)
-                  for k, v in s.items()}
-    else:
-        s_rows = s
-    cols = {"rigid_angular_velocity": ("L/I", s_rows["omega"]),
-            "rigid_rotation_angle": ("intLI_deg", np.degrees(s_rows["theta_omega"])),
-            "material_line_angle": ("line_deg", np.degrees(s_rows["line_angle"])),
-            "principal_axis_angle": ("axis_deg", np.degrees(s_rows["axis_angle"]))}
+    # the selected frames' rows of the whole run's series (the summary below reads the whole series)
+    rows = np.searchsorted(s["time"], np.asarray(ds["time"].values, float)) if full else slice(None)
+    cols = {"rigid_angular_velocity": ("L/I", s["omega"][rows]),
+            "rigid_rotation_angle": ("intLI_deg", np.degrees(s["theta_omega"][rows])),
+            "material_line_angle": ("line_deg", np.degrees(s["line_angle"][rows])),
+            "principal_axis_angle": ("axis_deg", np.degrees(s["axis_angle"][rows]))}
     t = s["time"]
     tc = s["contact_time"]
     note = (f"rotation (groups' first two; degrees since t = {t[0]:.4g}): contact (gap <= {s['contact_distance']:g}) "

@@ -129,6 +129,6 @@ def rows_2d(a):
 
 
 def threaded_ok(arrays) -> bool:
-    """Whether :func:`first_nonfinite_fields` / :func:`copy_fields` take these arrays: all float64 and
-    C-contiguous (one compiled signature per number of fields)."""
+    """Whether :func:`first_nonfinite_fields`, :func:`copy_fields` and :func:`_add_buffers` take these arrays:
+    all float64 and C-contiguous (one compiled signature per number of fields)."""
     return all(a.dtype == np.float64 and a.flags.c_contiguous for a in arrays)
