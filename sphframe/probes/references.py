@@ -12,6 +12,7 @@ figures (by PySPH), also in ``data/`` with their source.
 """
 from __future__ import annotations
 
+import functools
 import pathlib
 from dataclasses import dataclass
 
@@ -23,6 +24,17 @@ from ..analysis.dam_break import MARTIN_MOYCE_A225
 #: in PySPH (pypr/pysph, pysph/examples/db_exp_data.py, "ko_data")
 KOSHIZUKA_OKA_1996 = np.array([[0.0, 1.000], [0.381, 1.111], [0.769, 1.252], [1.153, 1.505], [1.537, 1.892],
                                [1.935, 2.241], [2.323, 2.615], [2.719, 3.003], [3.096, 3.624]])
+
+
+@functools.lru_cache(maxsize=None)
+def _read_table(path: pathlib.Path) -> np.ndarray:
+    """A bundled CSV table (``#`` comments), read once per process."""
+    return np.loadtxt(path, delimiter=",", comments="#")
+
+
+def _table(path: pathlib.Path) -> np.ndarray:
+    """A fresh copy of a bundled table: the file is read once, and callers may change what they get."""
+    return _read_table(path).copy()
 
 
 @dataclass(frozen=True)
@@ -75,9 +87,9 @@ def residual_height(source: str = "martin_moyce_1952") -> np.ndarray:
     eta = h/(2a): ``"martin_moyce_1952"`` (17 measured points) or ``"koshizuka_oka_1996"`` (7 points digitised
     from the figure; its T = t sqrt(2g/a) divided by sqrt 2)."""
     if source == "martin_moyce_1952":
-        return np.loadtxt(MARTIN_MOYCE_HEIGHT_FILE, delimiter=",", comments="#")
+        return _table(MARTIN_MOYCE_HEIGHT_FILE)
     if source == "koshizuka_oka_1996":
-        d = np.loadtxt(KOSHIZUKA_OKA_HEIGHT_FILE, delimiter=",", comments="#")
+        d = _table(KOSHIZUKA_OKA_HEIGHT_FILE)
         return np.column_stack([d[:, 0] / np.sqrt(2.0), d[:, 1]])
     raise ValueError(f"unknown residual-height source {source!r}: martin_moyce_1952 or koshizuka_oka_1996")
 
@@ -102,7 +114,7 @@ SPHERIC_TEST2_COLUMNS = ("t", "H1", "H2", "H3", "H4", "P1")
 
 def spheric_test2() -> dict:
     """The bundled SPHERIC test-2 series as ``{column: array}`` (columns :data:`SPHERIC_TEST2_COLUMNS`)."""
-    d = np.loadtxt(SPHERIC_TEST2_FILE, delimiter=",", comments="#")
+    d = _table(SPHERIC_TEST2_FILE)
     return {c: d[:, i] for i, c in enumerate(SPHERIC_TEST2_COLUMNS)}
 
 
@@ -128,7 +140,7 @@ def lobovsky2014(si: bool = False) -> dict:
     """The bundled Lobovsky et al. (2014) sensor-2 series as ``{column: array}`` (columns
     :data:`LOBOVSKY2014_COLUMNS`), dimensionless, or with ``si=True`` as ``t`` [s] and the three pressure
     percentiles [Pa]: t = t* sqrt(H/g), p = p* rho g H with the experiment's H = 0.3 m, g = 9.81, rho = 997."""
-    d = np.loadtxt(LOBOVSKY2014_FILE, delimiter=",", comments="#")
+    d = _table(LOBOVSKY2014_FILE)
     out = {c: d[:, i] for i, c in enumerate(LOBOVSKY2014_COLUMNS)}
     if si:
         H, g, rho = LOBOVSKY2014_H, LOBOVSKY2014_G, LOBOVSKY2014_RHO
@@ -159,7 +171,7 @@ def lobovsky2014_digitised(si: bool = False) -> dict:
     file's row order (the order along the figure's curve; several rows share a time in a vertical segment),
     or with ``si=True`` as ``(t [s], p [Pa])``: t = t* sqrt(H/g), p = p* rho g H (H = 0.3 m, g = 9.81,
     rho = 997, as :func:`lobovsky2014`)."""
-    d = np.loadtxt(LOBOVSKY2014_DIGITISED_FILE, delimiter=",", comments="#")
+    d = _table(LOBOVSKY2014_DIGITISED_FILE)
     out = {}
     for s in (1, 3, 4):
         w = d[:, 0] == s
