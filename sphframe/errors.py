@@ -38,6 +38,11 @@ class ScenarioError(SphframeError):
         return printable(where + self.message)
 
 
+class ScenarioWarning(UserWarning):
+    """A scenario that runs but probably does not measure what its author meant: the message names the
+    thing, its YAML path and what to give instead.  The CLI shows it as one ``warning: ...`` line."""
+
+
 class SimulationError(SphframeError):
     """A run that went wrong, with the ``step``, ``time``, ``particle`` and ``quantity``; exit code 3."""
 

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..probes.sampling import next_sample_time, sample_due, surface_height
+
 #: Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312, Fig. 3, n^2 = 2, a = 2.25 in: (T, Z) with
 #: T = t sqrt(2 g / a), Z = x_front / a, as digitised in PySPH (pypr/pysph, pysph/examples/db_exp_data.py,
 #: "mm_data_2"); the first points of that series only (the tests and docs use T <= 3.5).
@@ -122,10 +124,10 @@ class FrontTracker:
         self.t.append(float(sim.time))
         self.xf.append(float(x[:, self.axis].max()) + 0.5 * self.dx)
         t = self.t[-1]
-        if self._line is not None and t >= self._next_h - 1e-9 * self._line[3]:
-            from ..probes.sampling import next_sample_time, surface_height
-
-            base, top, kernel, every = self._line
+        if self._line is None:
+            return
+        base, top, kernel, every = self._line
+        if sample_due(t, self._next_h, every):
             self._next_h = next_sample_time(t, every)
             self.t_h.append(t)
             self.h.append(surface_height(base, top, x.shape[1] - 1, x, f["m"][fl], f["rho"][fl], kernel,

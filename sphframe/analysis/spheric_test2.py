@@ -152,7 +152,7 @@ class SphericGauges:
         p1, p1h = sampling.interpolate([self.positions["P1"], self.p1h_position], x, m, rho, f["p"][fl], sim.kernel)
         self.p1.append(float(p1))
         self.p1h.append(float(p1h))
-        if t >= self._next_h - 1e-9 * HEIGHT_EVERY:
+        if sampling.sample_due(t, self._next_h, HEIGHT_EVERY):
             self._next_h = sampling.next_sample_time(t, HEIGHT_EVERY)
             self.t_h.append(t)
             for g in HEIGHTS:

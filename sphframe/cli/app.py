@@ -765,8 +765,9 @@ def _plugin_warnings_as_lines():
 
     def show(message, category, filename, lineno, file=None, line=None):
         from ..compile.flags import CacheWarning
+        from ..errors import ScenarioWarning
 
-        if isinstance(category, type) and issubclass(category, (PluginWarning, CacheWarning)):
+        if isinstance(category, type) and issubclass(category, (PluginWarning, CacheWarning, ScenarioWarning)):
             print(f"warning: {message}", file=file or sys.stderr)
         else:
             original(message, category, filename, lineno, file, line)

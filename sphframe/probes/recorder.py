@@ -81,6 +81,8 @@ class ProbeRecorder:
             if g.kind == "height" and g.top is None and bounds is None:
                 raise ScenarioError(f"give 'top' for height gauge '{g.name}': the domain has no bounds",
                                     path=f"{path}.top")
+            if g.kind == "height":
+                self._warn_if_on_a_wall(sim, g, path)
             for r in g.references():
                 from .references import REFERENCES
 
@@ -102,6 +104,35 @@ class ProbeRecorder:
         self._next_t = None if self._every is None else sampling.next_sample_time(sim.time, self._every)
         self.samples = self._size(sim.scenario.output)
 
+    def _warn_if_on_a_wall(self, sim, g, path):
+        """Warn when height gauge ``g`` runs along a wall's surface (a wall particle within 3/4 of a spacing of the
+        line; the first layer lies half a spacing inside) with a threshold above 0.3: the fluid then lies on one
+        side only, its kernel sum is 1/2 in the bulk and 1/4 at the surface's corner, and the default 1/2 reads
+        about two spacings low (:data:`sphframe.analysis.dam_break.WALL_THRESHOLD`)."""
+        from ..analysis.dam_break import WALL_THRESHOLD
+
+        if g.threshold <= 0.3 or self._fluid.all():
+            return
+        axis = self.dim - 1 if g.axis is None else g.axis
+        across = [a for a in range(self.dim) if a != axis]
+        x = sim.fields["x"][~self._fluid]
+        top = g.top if g.top is not None else (float(sim.bounds[axis][1]) if sim.bounds is not None else np.inf)
+        along = (x[:, axis] >= g.position[axis]) & (x[:, axis] <= top)
+        if not along.any():
+            return
+        d = np.sqrt(np.sum((x[along][:, across] - np.asarray(g.position)[across]) ** 2, axis=1)).min()
+        dp = getattr(sim.context, "dp", None) or sim.kernel.h
+        if d <= 0.75 * float(dp):
+            import warnings
+
+            from ..errors import ScenarioWarning
+
+            warnings.warn(f"{path}: height gauge '{g.name}' runs along a wall's surface (a wall particle "
+                          f"{d:.3g} from its line), where the fluid lies on one side only: the kernel sum is 1/2 "
+                          f"in the bulk and 1/4 at the surface, so threshold {g.threshold:g} reads the height about "
+                          f"two spacings low; give 'threshold: {WALL_THRESHOLD:g}' for a gauge on a wall",
+                          ScenarioWarning, stacklevel=2)
+
     # -- schedule ------------------------------------------------------------------------------------
     def _size(self, out) -> int:
         if self._every_steps is not None and out.every_steps is not None:
@@ -117,7 +148,7 @@ class ProbeRecorder:
             return False
         if self._every_steps is not None:
             return sim.step % self._every_steps == 0
-        if sim.time >= self._next_t - 1e-9 * max(1.0, self._every):
+        if sampling.sample_due(sim.time, self._next_t, self._every):
             self._next_t = sampling.next_sample_time(sim.time, self._every)
             return True
         return False

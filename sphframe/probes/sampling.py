@@ -58,11 +58,22 @@ def interpolate(points, x, m, rho, values, kernel, shepard=True, min_image=None)
     return out
 
 
+#: the relative tolerance of the sample schedule: a time within this fraction of the interval below a multiple is on it
+SCHEDULE_TOL = 1e-9
+
+
 def next_sample_time(t, every):
     """The first multiple of ``every`` after ``t`` (a ``t`` within 1e-9 of ``every`` below a multiple counts as
     on it): the next sample time of a schedule that samples the first step at or after each multiple of
     ``every`` (the probes' ``every``, the study observers' height series)."""
-    return (math.floor(t / every + 1e-9) + 1) * every
+    return (math.floor(t / every + SCHEDULE_TOL) + 1) * every
+
+
+def sample_due(t, next_t, every):
+    """Whether a sample is due at time ``t`` on that schedule: ``t`` at or after ``next_t`` less the tolerance that
+    :func:`next_sample_time` gives a multiple (1e-9 of ``every``), so that a due sample's next time always lies
+    beyond ``next_t`` (one sample per multiple, never two)."""
+    return t >= next_t - SCHEDULE_TOL * every
 
 
 def kernel_sum(points, x, m, rho, kernel, min_image=None, block=256):

@@ -153,6 +153,20 @@ def test_residual_height_references_agree_and_scale():
         residual_height("lobovsky")
 
 
+def test_bundled_tables_are_read_once_and_handed_out_as_copies():
+    """The reference loaders read each bundled file once per process; what a caller changes in what it got does not
+    reach the next caller."""
+    from sphframe.probes import references
+
+    first = references.lobovsky2014()
+    misses = references._read_table.cache_info().misses
+    first["median"][:] = -1.0
+    second = references.lobovsky2014()
+    assert references._read_table.cache_info().misses == misses
+    assert np.all(second["median"] > -1.0)
+    assert references.lobovsky2014_digitised()[1][0] is not references.lobovsky2014_digitised()[1][0]
+
+
 def _naive_force(x, v, m, rho, p, body, fluid, kernel, nu, eta, c):
     """A double loop over the pairs: the force of the fluid on each body particle, then F and M."""
     F, M = np.zeros(2), 0.0
@@ -220,6 +234,29 @@ def test_gauges_on_a_hydrostatic_tank(tank):
     assert abs(out["probe_walls_force"][0]) < 1e-12 and abs(out["probe_walls_moment"]) < 1e-12
 
 
+def test_a_height_gauge_on_a_wall_with_the_bulk_threshold_is_warned(tmp_path):
+    """A height gauge along the left wall (x = 0, the fluid on one side) with the default threshold 1/2 gets one
+    ScenarioWarning naming its YAML path and the threshold to give; with 1/4, or in the middle of the tank, none."""
+    import warnings
+
+    from sphframe.errors import ScenarioWarning
+
+    sc = yaml.safe_load(yaml.safe_dump(TANK))
+    sc["probes"]["gauges"] = [{"name": "mid", "kind": "height", "position": [0.5, 0.0]},
+                              {"name": "wall", "kind": "height", "position": [0.0, 0.0]},
+                              {"name": "wall_q", "kind": "height", "position": [0.0, 0.0], "threshold": 0.25}]
+    p = tmp_path / "wall.yaml"
+    p.write_text(yaml.safe_dump(sc))
+    sim = build_from_file(str(p))  # the tank's terms: the compiled loops come from the cache
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ProbeRecorder(sim)
+    mine = [w for w in caught if issubclass(w.category, ScenarioWarning)]
+    assert len(mine) == 1, [str(w.message) for w in caught]
+    msg = str(mine[0].message)
+    assert msg.startswith("probes.gauges[1]: height gauge 'wall'") and "threshold: 0.25" in msg
+
+
 def test_a_probe_naming_an_unknown_group_is_refused_before_any_file(tank, tmp_path):
     bad = yaml.safe_load(yaml.safe_dump(TANK))
     bad["probes"]["gauges"][3]["group"] = "walls"
@@ -265,6 +302,28 @@ def tank_run(tank):
     d, path = tank
     run_scenario(str(path), output=str(d / "whole.nc"), max_steps=12)
     return d / "whole.nc"
+
+
+@pytest.mark.parametrize("every", [0.01, 0.005, 0.25, 3.0])
+def test_the_sample_schedule_takes_one_sample_per_multiple(every):
+    """Steps that land just below, on and just above each multiple of ``every`` (within and beyond the schedule's
+    tolerance, 1e-9 of ``every``; 1e-9 absolute was once the recorder's, which for every < 1 fired twice at one
+    multiple): sampling whenever ``sample_due``, then moving on with ``next_sample_time``, takes exactly one sample
+    per multiple, at the first step at or after it."""
+    tol = sampling.SCHEDULE_TOL * every
+    offsets = [-0.5 * tol, -2.0 * tol, 0.0, 0.3 * tol, 1e-3 * every]
+    for off in offsets:
+        times = sorted({0.0, *[k * every + off for k in range(1, 40)], *[(k + 0.5) * every for k in range(40)]})
+        nxt, taken = sampling.next_sample_time(0.0, every), []
+        for t in times[1:]:
+            if sampling.sample_due(t, nxt, every):
+                taken.append(t)
+                new = sampling.next_sample_time(t, every)
+                assert new > nxt, (off, t)
+                nxt = new
+        multiples = np.floor(np.asarray(taken) / every + 1e-9)  # the multiple each sample answers
+        np.testing.assert_array_equal(multiples, np.arange(1, len(taken) + 1), err_msg=str(off))
+        assert len(taken) >= 39
 
 
 def test_series_schedule_and_restart_continuation(tank, tank_run, tmp_path):
