@@ -1,4 +1,4 @@
-"""Fluid filling a shape of the scene's geometry on a lattice, optionally in hydrostatic equilibrium."""
+"""Fluid filling a shape of the scene's geometry on a lattice, optionally with a hydrostatic pressure profile."""
 from __future__ import annotations
 
 from typing import ClassVar
@@ -51,10 +51,16 @@ class Fill(InitialCondition):
     """Particles on the cell-centred lattice :math:`x_k = o + (k + 1/2)\\Delta` inside a shape of the
     scene (signed distance :math:`\\phi(x_k) < 0`, :mod:`sphframe.geometry`), with mass
     :math:`m = \\rho_0\\Delta^d` (or given), velocity uniform (``velocity``) plus, with ``channel_flow``, the
-    plane Poiseuille profile :math:`v_x = 4 u_{max} (y - y_0)(y_1 - y)/(y_1 - y_0)^2`.  With ``gravity`` the liquid starts at rest in hydrostatic
-    equilibrium below the free surface :math:`H`:
+    plane Poiseuille profile :math:`v_x = 4 u_{max} (y - y_0)(y_1 - y)/(y_1 - y_0)^2`.  With ``gravity`` the liquid starts at rest with the
+    incompressible hydrostatic profile below the free surface :math:`H`:
 
     .. math:: p_k = \\rho_0 g (H - z_k), \\qquad \\rho_k = \\rho(p_k), \\qquad m_k = \\rho_k \\Delta^d,
+
+    close to, not exactly, the discrete equilibrium of a weakly compressible scene: the pressure takes
+    :math:`\\rho_0`, not :math:`\\rho_k`, and the walls' particles have their own SPH volume, so the column rings
+    acoustically about its equilibrium at first (measured in the 3D tank: the walls push 0.93 % less than the
+    weight at t = 0, the ringing decays to +-0.03 % by t = 8-10; docs/engineering.md, "Hydrostatic tank: what
+    p0 - rho0 g H is made of").
 
     :math:`\\rho(p)` the exact inverse of the equation of state (``density_of_pressure``), :math:`z`
     the last axis.  The lattice origin defaults to the domain's lower corner, which the walls use too,

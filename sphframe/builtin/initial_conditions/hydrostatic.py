@@ -23,8 +23,10 @@ class HydrostaticParams(LatticeParams):
 
 
 class HydrostaticLattice(Lattice):
-    """A lattice of liquid at rest in hydrostatic equilibrium under gravity g along the vertical axis
-    (y in 2D, z in 3D) below a free surface at height H:
+    """A lattice of liquid at rest with the incompressible hydrostatic profile under gravity g along the
+    vertical axis (y in 2D, z in 3D) below a free surface at height H (close to, not exactly, a weakly
+    compressible scene's discrete equilibrium: the pressure takes rho0 where the column's density is rho_i,
+    so it rings acoustically about its equilibrium at first; ``fill`` with ``gravity`` says more):
 
     .. math:: p_i = \\rho_0 g (H - y_i), \\qquad \\rho_i = \\rho(p_i), \\qquad m_i = \\rho_i \\Delta^d
 
