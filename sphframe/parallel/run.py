@@ -104,9 +104,14 @@ def _probes(comm, sim):
     scenario's probes were validated there), for the collective sampling; ``None`` without probes."""
     if comm.rank == 0 or getattr(sim.scenario, "probes", None) is None:
         return None
+    import warnings
+
+    from ..errors import ScenarioWarning
     from ..probes.recorder import ProbeRecorder
 
-    return ProbeRecorder(sim)
+    with warnings.catch_warnings():  # rank 0's recorder has said what there is to say of the scenario
+        warnings.simplefilter("ignore", ScenarioWarning)
+        return ProbeRecorder(sim)
 
 
 def _abort(comm, exc, writer, sim) -> None:
