@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..probes.sampling import next_sample_time, sample_due, surface_height
+from ..probes.sampling import SampleSchedule, surface_height
 
 #: Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312, Fig. 3, n^2 = 2, a = 2.25 in: (T, Z) with
 #: T = t sqrt(2 g / a), Z = x_front / a, as digitised in PySPH (pypr/pysph, pysph/examples/db_exp_data.py,
@@ -90,7 +90,6 @@ class FrontTracker:
         self.t, self.xf = [], []
         self.t_h, self.h = [], []
         self._line = None
-        self._next_h = 0.0
         if sim is not None:
             self._start(sim)
 
@@ -110,7 +109,7 @@ class FrontTracker:
         if kernel is not None and xs.shape[1] >= 2 and self.g > 0 and self._aspect_matches():
             base = np.median(xs, axis=0)  # the line's other coordinates (3D: the tank's middle)
             base[self.axis], base[-1] = self.x0, self.z0
-            self._line = (base, self.z0 + 1.25 * self.H, kernel, HEIGHT_EVERY / np.sqrt(self.g / self.L))
+            self._line = (base, self.z0 + 1.25 * self.H, kernel, SampleSchedule(HEIGHT_EVERY / np.sqrt(self.g / self.L)))
         self._record(sim)
 
     def _aspect_matches(self) -> bool:
@@ -126,9 +125,8 @@ class FrontTracker:
         t = self.t[-1]
         if self._line is None:
             return
-        base, top, kernel, every = self._line
-        if sample_due(t, self._next_h, every):
-            self._next_h = next_sample_time(t, every)
+        base, top, kernel, schedule = self._line
+        if schedule.due(t):
             self.t_h.append(t)
             self.h.append(surface_height(base, top, x.shape[1] - 1, x, f["m"][fl], f["rho"][fl], kernel,
                                          WALL_THRESHOLD))

@@ -138,7 +138,9 @@ class SphericGauges:
         self.p1: list[float] = []
         self.p1h: list[float] = []
         self.p1h_position = tuple(float(c) + float(sim.kernel.h) * n for c, n in zip(pos["P1"], P1_NORMAL))
-        self._next_h = 0.0
+        from ..probes.sampling import SampleSchedule
+
+        self._heights = SampleSchedule(HEIGHT_EVERY)  # H1-H4 from the first call on
 
     def __call__(self, sim, *args) -> None:
         from ..probes import sampling
@@ -152,8 +154,7 @@ class SphericGauges:
         p1, p1h = sampling.interpolate([self.positions["P1"], self.p1h_position], x, m, rho, f["p"][fl], sim.kernel)
         self.p1.append(float(p1))
         self.p1h.append(float(p1h))
-        if sampling.sample_due(t, self._next_h, HEIGHT_EVERY):
-            self._next_h = sampling.next_sample_time(t, HEIGHT_EVERY)
+        if self._heights.due(t):
             self.t_h.append(t)
             for g in HEIGHTS:
                 self.heights[g].append(sampling.surface_height(self.positions[g], self.tops[g], 2, x, m, rho, sim.kernel,

@@ -52,7 +52,7 @@ class ProbeRecorder:
         self._sel = {}
         dp = getattr(sim.context, "dp", None)
         self._half = 0.5 * float(dp) if dp else 0.0
-        bounds = sim.bounds
+        bounds = self._bounds = sim.bounds
         for k, g in enumerate(self.spec.gauges):
             path = f"probes.gauges[{k}]"
             for key in ("position", "centre", "lower", "upper"):
@@ -89,7 +89,6 @@ class ProbeRecorder:
                 if r.data not in REFERENCES:
                     raise ScenarioError(f"unknown reference data '{r.data}' for probe '{g.name}'; bundled: "
                                         f"{', '.join(REFERENCES)}", path=f"{path}.reference")
-        self._bounds = bounds
         # the viscous force takes the kinematic viscosity the terms declare (Term.kinematic_viscosity),
         # at the fluid's median initial density; None without one
         rho0 = float(np.median(sim.fields["rho"][self._fluid])) if "rho" in sim.fields else 1.0
@@ -101,8 +100,14 @@ class ProbeRecorder:
             self._every_steps = 1
         # the next sample time after the current state's (the current state itself is sampled with
         # the first frame of a new run; a restart's was sampled before it was saved)
-        self._next_t = None if self._every is None else sampling.next_sample_time(sim.time, self._every)
+        self._schedule = None if self._every is None else sampling.SampleSchedule.after(sim.time, self._every)
         self.samples = self._size(sim.scenario.output)
+
+    def _line(self, g) -> tuple[int, float]:
+        """A height gauge's vertical axis and its line's upper end (``top``, else the domain's top; a gauge
+        without either is refused in ``__init__``)."""
+        axis = self.dim - 1 if g.axis is None else g.axis
+        return axis, (g.top if g.top is not None else float(self._bounds[axis][1]))
 
     def _warn_if_on_a_wall(self, sim, g, path):
         """Warn when height gauge ``g`` runs along a wall's surface (a wall particle within 3/4 of a spacing of the
@@ -113,10 +118,9 @@ class ProbeRecorder:
 
         if g.threshold <= 0.3 or self._fluid.all():
             return
-        axis = self.dim - 1 if g.axis is None else g.axis
+        axis, top = self._line(g)
         across = [a for a in range(self.dim) if a != axis]
         x = sim.fields["x"][~self._fluid]
-        top = g.top if g.top is not None else (float(sim.bounds[axis][1]) if sim.bounds is not None else np.inf)
         along = (x[:, axis] >= g.position[axis]) & (x[:, axis] <= top)
         if not along.any():
             return
@@ -148,10 +152,7 @@ class ProbeRecorder:
             return False
         if self._every_steps is not None:
             return sim.step % self._every_steps == 0
-        if sampling.sample_due(sim.time, self._next_t, self._every):
-            self._next_t = sampling.next_sample_time(sim.time, self._every)
-            return True
-        return False
+        return self._schedule.due(sim.time)
 
     def full(self) -> bool:
         return len(self.buffer) >= self.samples
@@ -178,8 +179,7 @@ class ProbeRecorder:
                                              shepard=g.shepard, min_image=mi)
                     out[f"probe_{g.name}_{q}"] = r[0]
             elif g.kind == "height":
-                axis = self.dim - 1 if g.axis is None else g.axis
-                top = g.top if g.top is not None else float(self._bounds[axis][1])
+                axis, top = self._line(g)
                 out[f"probe_{g.name}_height"] = sampling.surface_height(
                     g.position, top, axis, x[fl], m[fl], rho[fl], sim.kernel, g.threshold, g.resolution, mi,
                     g.surface)

@@ -76,6 +76,27 @@ def sample_due(t, next_t, every):
     return t >= next_t - SCHEDULE_TOL * every
 
 
+class SampleSchedule:
+    """The schedule that samples the first step at or after each multiple of ``every``: :meth:`due` says whether
+    a sample is due at a step's time and, when it is, moves on to the next multiple (:func:`sample_due`,
+    :func:`next_sample_time`).  ``first``: the first time due (default 0, the start; the probe recorder's is the
+    multiple after the current state, :meth:`after`)."""
+
+    def __init__(self, every: float, first: float = 0.0):
+        self.every, self.next_t = float(every), float(first)
+
+    @classmethod
+    def after(cls, t: float, every: float) -> "SampleSchedule":
+        """The schedule whose first sample is the first multiple of ``every`` after ``t``."""
+        return cls(every, next_sample_time(t, every))
+
+    def due(self, t: float) -> bool:
+        if not sample_due(t, self.next_t, self.every):
+            return False
+        self.next_t = next_sample_time(t, self.every)
+        return True
+
+
 def kernel_sum(points, x, m, rho, kernel, min_image=None, block=256):
     r""":math:`c(\mathbf r) = \sum_j V_j W(\mathbf r - \mathbf r_j, h)`, the fluid's volume fraction seen by
     the kernel (1 inside the fluid, 1/2 on a plane free surface of a continuum, 0 outside); the

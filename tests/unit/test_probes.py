@@ -324,6 +324,9 @@ def test_the_sample_schedule_takes_one_sample_per_multiple(every):
         multiples = np.floor(np.asarray(taken) / every + 1e-9)  # the multiple each sample answers
         np.testing.assert_array_equal(multiples, np.arange(1, len(taken) + 1), err_msg=str(off))
         assert len(taken) >= 39
+        # the schedule object the recorder and the study observers use takes the same samples
+        sched = sampling.SampleSchedule.after(0.0, every)
+        assert [t for t in times[1:] if sched.due(t)] == taken
 
 
 def test_series_schedule_and_restart_continuation(tank, tank_run, tmp_path):
