@@ -51,9 +51,10 @@ def _coef(F):
     return 2.0 * np.asarray(F) / (RHO0 * U0**2 * D0)
 
 
-def body_parts(sim, wall, nu, eta=0.1):
+def body_parts(sim, wall, nu, eta=0.1, per_particle=False):
     """Pressure part, viscous part and the uniform-pressure sum G of the force on ``wall``'s particles
-    from the fluid, recomputed from the fields as the pair loop saw them (naive double sum)."""
+    from the fluid, recomputed from the fields as the pair loop saw them (naive double sum); with
+    ``per_particle`` also each wall particle's pressure and viscous force, shape (n_wall, 2, 2)."""
     from scipy.spatial import cKDTree
 
     f = sim.fields
@@ -64,6 +65,7 @@ def body_parts(sim, wall, nu, eta=0.1):
     tree = cKDTree(f["x"][fl])
     xw = f["x"][w0:w1]
     Fp, Fv, G, sw, swp = np.zeros(2), np.zeros(2), np.zeros(2), 0.0, 0.0
+    each = np.zeros((w1 - w0, 2, 2)) if per_particle else None
     for a, nb in enumerate(tree.query_ball_point(xw, sup)):
         if not nb:
             continue
@@ -76,13 +78,19 @@ def body_parts(sim, wall, nu, eta=0.1):
         dwr = np.asarray(k.dwdr(r, sim.dim), float) / r
         mi, mj, ri, rj = f["m"][i], f["m"][j], f["rho"][i], f["rho"][j]
         P = f["p"][i] / ri**2 + f["p"][j] / rj**2
-        Fp += np.sum((-mi * mj * P * dwr)[:, None] * dx, axis=0)
+        fp = np.sum((-mi * mj * P * dwr)[:, None] * dx, axis=0)
         G += np.sum((-mi * mj * (1.0 / ri**2 + 1.0 / rj**2) * dwr)[:, None] * dx, axis=0)
         fv = mi * mj * nu * (ri + rj) / (ri * rj) * r * r * dwr / (r * r + (eta * h) ** 2)
-        Fv += np.sum(fv[:, None] * (f["v"][i][None, :] - f["v"][j]), axis=0)
+        fv = np.sum(fv[:, None] * (f["v"][i][None, :] - f["v"][j]), axis=0)
+        Fp += fp
+        Fv += fv
+        if per_particle:
+            each[a, 0], each[a, 1] = fp, fv
         W = np.asarray(k.w(r, sim.dim), float)
         sw += W.sum()
         swp += np.sum(W * f["p"][j])
+    if per_particle:
+        return Fp, Fv, G, swp / max(sw, 1e-300), each
     return Fp, Fv, G, swp / max(sw, 1e-300)
 
 
@@ -180,6 +188,34 @@ def arrangement(path, dx, center=(0.2, 0.2), R=0.05):
                   f"{p[ring][np.abs(th[ring]) > 150].mean():.4f}, behind (|angle| < 30) {p[ring][np.abs(th[ring]) < 30].mean():.4f}")
 
 
+PROFILE_ANGLES = 72
+PROFILE_OFFSETS = (1.0, 2.0, 3.0)
+
+
+def _profile_fluid(sim, prof):
+    """Add the fluid's p and u on the profile circles (first-order least squares) to the running sums."""
+    from scipy.spatial import cKDTree
+
+    solid = np.zeros(sim.n, bool)
+    for b in sim.boundaries:
+        if b.count:
+            solid[b.offset:b.offset + b.count] = True
+    fl = np.nonzero(~solid)[0]
+    u, p, _, _ = _fit(sim, prof["pts"], fl, cKDTree(sim.fields["x"][fl]))
+    prof["p_fluid"] += p
+    prof["u_fluid"] += u
+    prof["n"] += 1
+    prof["t_to"] = sim.time
+
+
+def _write_profile(path, prof):
+    """The time means so far (sums over the n samples divided by n) with the geometry."""
+    n = prof["n"]
+    keep = {k: v for k, v in prof.items() if k not in ("F", "p_wall", "p_fluid", "u_fluid")}
+    np.savez(path, F=prof["F"] / n, p_wall=prof["p_wall"] / n, p_fluid=prof["p_fluid"] / n,
+             u_fluid=prof["u_fluid"] / n, **keep)
+
+
 def main():
     from sphframe.analysis.forces import inflow_mean_speed, open_boundary, solid_walls
     from sphframe.scenario.build import build_from_file
@@ -197,6 +233,10 @@ def main():
     ap.add_argument("--dx", type=float, default=0.01, help="the spacing of that state (--arrangement)")
     ap.add_argument("--from", dest="lo", type=float, default=3.0)
     ap.add_argument("--to", dest="hi", type=float, default=None)
+    ap.add_argument("--profile", default=None,
+                    help="accumulate, from --from on, the time means of each wall particle's pressure and viscous force "
+                         "and p, and of the fluid's p and u on circles R + (1, 2, 3) dx around the body; write them "
+                         "to this .npz (see --profile-summary)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
     a = ap.parse_args()
     if a.summary:
@@ -213,9 +253,26 @@ def main():
     rec = {}
     orig = wall.after_evaluate
 
+    prof = None
+    if a.profile:
+        x0 = sim.fields["x"][wall.offset:wall.offset + wall.count]
+        c = x0.mean(axis=0)
+        R = float(np.hypot(*(x0 - c).T).max() + dx / 2)
+        th = (np.arange(PROFILE_ANGLES) + 0.5) * 2 * np.pi / PROFILE_ANGLES - np.pi
+        rad = R + dx * np.asarray(PROFILE_OFFSETS)
+        pts = c[None, None, :] + rad[:, None, None] * np.stack([np.cos(th), np.sin(th)], -1)[None, :, :]
+        prof = dict(x_wall=x0, center=c, R=R, dx=dx, theta=th, radii=rad, pts=pts.reshape(-1, 2),
+                    F=np.zeros((wall.count, 2, 2)), p_wall=np.zeros(wall.count),
+                    p_fluid=np.zeros(pts.shape[0] * pts.shape[1]), u_fluid=np.zeros((pts.shape[0] * pts.shape[1], 2)),
+                    n=0, t_from=a.lo, t_to=a.lo)
+
     def hooked(s):
         if rec.get("want"):
-            rec["parts"] = body_parts(s, wall, nu, eta)
+            on = prof is not None and s.time >= a.lo
+            rec["parts"] = body_parts(s, wall, nu, eta, per_particle=on)
+            if on:
+                prof["F"] += rec["parts"][4]
+                prof["p_wall"] += s.fields["p"][wall.offset:wall.offset + wall.count]
             rec["want"] = False
         orig(s)
 
@@ -232,7 +289,11 @@ def main():
         sim.run(end_time=a.end, max_steps=1)
         if "parts" not in rec:
             continue
-        Fp, Fv, G, pm = rec.pop("parts")
+        Fp, Fv, G, pm = rec.pop("parts")[:4]
+        if prof is not None and sim.time >= a.lo:
+            _profile_fluid(sim, prof)
+            if prof["n"] % 100 == 0:
+                _write_profile(a.profile, prof)
         cv = control_volume(sim, a.cv, nu, dx / 2)
         Fcv = cv["f"] + cv["p"] + cv["v"]
         row = [sim.time, *_coef(wall.force), *_coef(Fp), *_coef(Fv), *_coef(G), pm, *_coef(Fcv),
@@ -240,6 +301,8 @@ def main():
                time.perf_counter() - t0]
         with open(a.log, "a") as fh:
             fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
+    if prof is not None and prof["n"]:
+        _write_profile(a.profile, prof)
     if a.save:
         f = sim.fields
         np.savez(a.save, x=f["x"], v=f["v"], p=f["p"], rho=f["rho"], m=f["m"], solid=wall._solid,

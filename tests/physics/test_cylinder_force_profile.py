@@ -1,0 +1,103 @@
+"""Where on the cylinder the force comes from (benchmarks/cylinder_channel_2d_budget.py --profile and
+benchmarks/cylinder_channel_2d_profile.py): each wall particle's part of the force sums to the whole, the
+sectors conserve it, and a mirror run reflected into the scene's frame is the scene again."""
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _fake_profile(path, rng, mirror_of=None):
+    """A profile .npz as the budget writes it; ``mirror_of``: the exact mirror image (about y = 0) of that one."""
+    n_w, nr, na = 40, 3, 72
+    th_w = np.sort(rng.uniform(-np.pi, np.pi, n_w))
+    theta = (np.arange(na) + 0.5) * 2 * np.pi / na - np.pi
+    if mirror_of is None:
+        F = rng.normal(size=(n_w, 2, 2))
+        p, u = rng.normal(size=nr * na), rng.normal(size=(nr * na, 2))
+        xw = 0.04 * np.stack([np.cos(th_w), np.sin(th_w)], -1)
+    else:
+        src = dict(np.load(mirror_of))
+        xw = src["x_wall"] * [1.0, -1.0]
+        F = src["F"] * [1.0, -1.0]
+        # the circle points of the mirror run sit at the same angles; its values are the scene's at -angle
+        flip = np.arange(na)[::-1]
+        p = src["p_fluid"].reshape(nr, na)[:, flip].ravel()
+        u = (src["u_fluid"].reshape(nr, na, 2)[:, flip] * [1.0, -1.0]).reshape(-1, 2)
+    np.savez(path, x_wall=xw, center=np.zeros(2), R=0.05, dx=0.01, theta=theta, radii=0.05 + 0.01 * np.arange(1, 4),
+             F=F, p_wall=np.zeros(n_w), p_fluid=p, u_fluid=u, n=10, t_from=3.0, t_to=4.0)
+
+
+def test_the_mirror_run_reflected_is_the_scene(tmp_path):
+    pr = _load("cylinder_channel_2d_profile")
+    rng = np.random.default_rng(11)
+    _fake_profile(tmp_path / "s.npz", rng)
+    _fake_profile(tmp_path / "m.npz", rng, mirror_of=tmp_path / "s.npz")
+    s, m = pr.load_sph(tmp_path / "s.npz"), pr.load_sph(tmp_path / "m.npz", mirror=True)
+    edges = pr.sectors(30.0)
+    # the wall particles' forces by sector: identical (the mirror's angles and y components are flipped back)
+    assert np.allclose(pr._bin(s["th"], s["F"], edges), pr._bin(m["th"], m["F"], edges), atol=1e-12)
+    assert np.allclose(s["ang"], m["ang"]) and np.allclose(s["p"], m["p"]) and np.allclose(s["u"], m["u"])
+    # a mirror that is not reflected back gives the opposite lift
+    raw = pr.load_sph(tmp_path / "m.npz")
+    assert np.isclose(raw["F"][:, :, 1].sum(), -s["F"][:, :, 1].sum())
+
+
+def test_sectors_conserve_the_force():
+    pr = _load("cylinder_channel_2d_profile")
+    rng = np.random.default_rng(2)
+    th = rng.uniform(-np.pi, np.pi, 500)
+    th[:3] = [-np.pi, np.pi, 0.0]  # the ends of the range and a sector edge
+    v = rng.normal(size=(500, 2, 2))
+    for width in (15.0, 30.0, 90.0):
+        b = pr._bin(th, v, pr.sectors(width))
+        assert b.shape == (int(round(360 / width)), 2, 2)
+        assert np.allclose(b.sum(0), v.sum(0), atol=1e-12)
+
+
+def test_each_wall_particles_force_sums_to_the_body_force():
+    """body_parts(per_particle=True) on a coarse cylinder scene after some steps: the per-particle pressure and
+    viscous forces add up to the totals, and the totals match the wall's own recorded force."""
+    bud = _load("cylinder_channel_2d_budget")
+    from sphframe.analysis.forces import solid_walls
+    from sphframe.scenario.build import build_from_file
+
+    sim = build_from_file(str(ROOT / "scenarios" / "cylinder_channel_2d.yaml"),
+                          ["particles.0.initial_condition.spacing=0.0205", "kernel.h=0.0205",
+                           "domain.bounds=[[-0.07,0.8],[0.0,0.41]]",
+                           "particles.0.initial_condition.region.of.0.upper=[0.8,0.41]",
+                           "boundaries.0.outlet.position=0.6"])
+    wall = solid_walls(sim)["cylinder"]
+    visc = next(t for t in sim.terms if t.name == "morris_viscosity")
+    got = {}
+    orig = wall.after_evaluate
+
+    def hooked(s):
+        if got.get("want"):
+            got["parts"] = bud.body_parts(s, wall, float(visc.params.nu), float(visc.params.eta), per_particle=True)
+            got["want"] = False
+        orig(s)
+
+    wall.after_evaluate = hooked
+    sim.initialise()
+    sim.run(end_time=1.0, max_steps=60)
+    got["want"] = True
+    sim.run(end_time=1.0, max_steps=1)
+    Fp, Fv, G, pm, each = got["parts"]
+    assert each.shape == (wall.count, 2, 2)
+    assert np.abs(each).sum() > 0
+    assert np.allclose(each[:, 0].sum(0), Fp, rtol=1e-12, atol=1e-15)
+    assert np.allclose(each[:, 1].sum(0), Fv, rtol=1e-12, atol=1e-15)
+    # the recorded wall force (from the pair loop's accelerations) is the same pressure + viscous sum
+    assert np.allclose(Fp + Fv, wall.force, rtol=1e-6, atol=1e-9 * np.abs(wall.force).max())
