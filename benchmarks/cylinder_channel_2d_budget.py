@@ -23,6 +23,11 @@ before ``solid_wall`` resets them) and writes one row to ``FILE``:
 * ``U``: the mean inflow speed through x in [0, 0.1) (``sphframe.analysis.forces.inflow_mean_speed``).
 
 All coefficients with the nominal U = 0.2, D = 0.1, rho = 1.  The end state can be kept (``--save S.npz``).
+With ``--profile P.npz`` the run also keeps, from ``--from`` on, the time means of each wall particle's pressure
+and viscous force (the pair sums above, particle by particle) and of the fluid's p and u on the circles
+R + (1, 2, 3) dx around the body (72 angles, the least-squares fit of ``--cv``), and the force by the momentum
+balance on each of those circles (``circle_momentum``: as ``--cv``'s, on a circle); ``cylinder_channel_2d_profile.py``
+compares them with the finite-element solution's (``cylinder_channel_2d_fem.py --profile``) by sector.
 Statistics over a window (the mean of every column with the standard error of 0.25 s block means, and the
 standard deviations of c_D and c_L):
 
@@ -201,19 +206,39 @@ def _profile_fluid(sim, prof):
         if b.count:
             solid[b.offset:b.offset + b.count] = True
     fl = np.nonzero(~solid)[0]
-    u, p, _, _ = _fit(sim, prof["pts"], fl, cKDTree(sim.fields["x"][fl]))
+    u, p, rho, gu = _fit(sim, prof["pts"], fl, cKDTree(sim.fields["x"][fl]))
     prof["p_fluid"] += p
     prof["u_fluid"] += u
+    prof["cv"] += circle_momentum(prof, u, p, rho, gu)
     prof["n"] += 1
     prof["t_to"] = sim.time
+
+
+def circle_momentum(prof, u, p, rho, gu):
+    """The force on everything inside each profile circle from the momentum balance of the fluid on it (steady
+    flow: the window mean of d/dt of the momentum inside dropped), by parts: momentum flux
+    -oint rho u (u.n) ds, pressure -oint p n ds, viscous oint rho nu (grad u + grad u^T) n ds; shape
+    (circle, part, xy), the parts in the order flux, pressure, viscous."""
+    nr, na = len(prof["radii"]), len(prof["theta"])
+    n = np.stack([np.cos(prof["theta"]), np.sin(prof["theta"])], -1)          # outward, (na, 2)
+    ds = (2 * np.pi / na) * np.asarray(prof["radii"])[:, None]                # (nr, 1)
+    u, p, rho = u.reshape(nr, na, 2), p.reshape(nr, na), rho.reshape(nr, na)
+    gu = gu.reshape(nr, na, 2, 2)
+    un = np.einsum("kai,ai->ka", u, n)
+    tau = prof["nu"] * rho[..., None, None] * (gu + np.swapaxes(gu, -1, -2))
+    out = np.zeros((nr, 3, 2))
+    out[:, 0] = -np.sum((rho * un)[..., None] * u * ds[..., None], axis=1)
+    out[:, 1] = -np.sum(p[..., None] * n[None] * ds[..., None], axis=1)
+    out[:, 2] = np.sum(np.einsum("kaij,aj->kai", tau, n) * ds[..., None], axis=1)
+    return out
 
 
 def _write_profile(path, prof):
     """The time means so far (sums over the n samples divided by n) with the geometry."""
     n = prof["n"]
-    keep = {k: v for k, v in prof.items() if k not in ("F", "p_wall", "p_fluid", "u_fluid")}
+    keep = {k: v for k, v in prof.items() if k not in ("F", "p_wall", "p_fluid", "u_fluid", "cv")}
     np.savez(path, F=prof["F"] / n, p_wall=prof["p_wall"] / n, p_fluid=prof["p_fluid"] / n,
-             u_fluid=prof["u_fluid"] / n, **keep)
+             u_fluid=prof["u_fluid"] / n, cv=prof["cv"] / n, **keep)
 
 
 def main():
@@ -264,7 +289,7 @@ def main():
         prof = dict(x_wall=x0, center=c, R=R, dx=dx, theta=th, radii=rad, pts=pts.reshape(-1, 2),
                     F=np.zeros((wall.count, 2, 2)), p_wall=np.zeros(wall.count),
                     p_fluid=np.zeros(pts.shape[0] * pts.shape[1]), u_fluid=np.zeros((pts.shape[0] * pts.shape[1], 2)),
-                    n=0, t_from=a.lo, t_to=a.lo)
+                    cv=np.zeros((len(rad), 3, 2)), nu=nu, n=0, t_from=a.lo, t_to=a.lo)
 
     def hooked(s):
         if rec.get("want"):

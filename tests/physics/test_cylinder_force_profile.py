@@ -64,6 +64,18 @@ def test_sectors_conserve_the_force():
         b = pr._bin(th, v, pr.sectors(width))
         assert b.shape == (int(round(360 / width)), 2, 2)
         assert np.allclose(b.sum(0), v.sum(0), atol=1e-12)
+    # a value on an edge counts half to each side, so a particle at -90 degrees and its image at +90 fall into
+    # mirror-image sectors (the sector [a, b) and [-b, -a)); -180 and +180 are the same point
+    edges = pr.sectors(30.0)
+    n = len(edges) - 1
+    for deg in (-90.0, -60.0, -30.0, 0.0, 180.0):
+        lo = pr._bin(np.radians([deg]), np.ones(1), edges)
+        hi = pr._bin(np.radians([-deg]), np.ones(1), edges)
+        assert np.isclose(lo.sum(), 1.0) and lo.max() == 0.5
+        assert np.allclose(lo, hi[::-1])
+    inside = pr._bin(np.radians([-100.0]), np.ones(1), edges)
+    assert inside[int((np.radians(-100.0) - edges[0]) // np.radians(30.0))] == 1.0 and inside.sum() == 1.0
+    assert n == 12
 
 
 def test_each_wall_particles_force_sums_to_the_body_force():
@@ -101,3 +113,24 @@ def test_each_wall_particles_force_sums_to_the_body_force():
     assert np.allclose(each[:, 1].sum(0), Fv, rtol=1e-12, atol=1e-15)
     # the recorded wall force (from the pair loop's accelerations) is the same pressure + viscous sum
     assert np.allclose(Fp + Fv, wall.force, rtol=1e-6, atol=1e-9 * np.abs(wall.force).max())
+
+
+def test_circle_momentum_balance_of_known_fields():
+    """circle_momentum on fields with closed-form circle integrals (72 points a circle, exact for these
+    trigonometric polynomials): p = a y gives -oint p n ds = (0, -a pi r^2); u = (c y, d) with rho = 1 gives the
+    flux -oint rho u (u.n) ds = (-pi c d r^2, 0); a constant velocity gradient has no net viscous force."""
+    bud = _load("cylinder_channel_2d_budget")
+    na, radii = 72, np.array([0.06, 0.07])
+    theta = (np.arange(na) + 0.5) * 2 * np.pi / na - np.pi
+    pts = np.stack([np.cos(theta), np.sin(theta)], -1)[None] * radii[:, None, None]     # centred at 0
+    x, y = pts[..., 0].ravel(), pts[..., 1].ravel()
+    a, c, d, nu = 0.7, 1.3, -0.4, 0.01
+    prof = dict(radii=radii, theta=theta, nu=nu)
+    u = np.stack([c * y, np.full_like(y, d)], -1)
+    gu = np.zeros((len(x), 2, 2))
+    gu[:, 0, 1] = c
+    out = bud.circle_momentum(prof, u, a * y, np.ones_like(x), gu)
+    for k, r in enumerate(radii):
+        assert np.allclose(out[k, 0], [-np.pi * c * d * r**2, 0.0], atol=1e-13)
+        assert np.allclose(out[k, 1], [0.0, -a * np.pi * r**2], atol=1e-13)
+        assert np.allclose(out[k, 2], 0.0, atol=1e-13)
