@@ -259,9 +259,9 @@ def main():
     ap.add_argument("--from", dest="lo", type=float, default=3.0)
     ap.add_argument("--to", dest="hi", type=float, default=None)
     ap.add_argument("--profile", default=None,
-                    help="accumulate, from --from on, the time means of each wall particle's pressure and viscous force "
-                         "and p, and of the fluid's p and u on circles R + (1, 2, 3) dx around the body; write them "
-                         "to this .npz (see --profile-summary)")
+                    help="accumulate, from --from on, the time means of each wall particle's pressure and viscous "
+                         "force and p, of the fluid's p and u on circles R + (1, 2, 3) dx around the body and of the "
+                         "momentum balance on them; write them to this .npz (cylinder_channel_2d_profile.py reads it)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
     a = ap.parse_args()
     if a.summary:

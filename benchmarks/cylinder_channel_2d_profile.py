@@ -137,7 +137,8 @@ def report(scene, fem, width, mirror=None):
         cv = np.mean([r["cv"] for r in runs], axis=0)
         body = fe.sum(axis=(0, 1))
         print("the force from the momentum balance on the circle R + k dx (steady flow), by parts flux / pressure / "
-              f"viscous, against the FEM's force on the body by its surface integrals (c_D {body[0]:.4f}, c_L {body[1]:+.5f})")
+              "viscous, against the FEM's force on the body by its surface integrals "
+              f"(c_D {body[0]:.4f}, c_L {body[1]:+.5f})")
         for k in range(cv.shape[0]):
             t = cv[k].sum(0)
             print(f"  R + {k + 1} dx: c_D {t[0]:.4f} ({cv[k, 0, 0]:.4f} / {cv[k, 1, 0]:.4f} / {cv[k, 2, 0]:.4f})   "
