@@ -1,0 +1,165 @@
+"""The viscous stress of the fluid on a fixed convex no-slip wall, against the exact circular Couette torque.
+
+    python benchmarks/couette_wall_stress.py [--dx 0.067] [--r1 0.5] [--r2 1.0] [--layout rings] \
+        [--shifting A] [--end 3] [--from 2] [--nu 0.1] [--omega 1] [--c0 10]
+
+Fluid between a *fixed* inner cylinder (radius R1, ``solid_wall`` with ``layout`` as the Schäfer & Turek
+cylinder's, ``rings`` by default) and an outer one (R2) turning at omega (a ``solid_wall`` with ``motion:
+rotation``); Tait, continuity density, Morris viscosity, quintic spline h = dx, leapfrog CFL 0.25, as
+``scenarios/cylinder_channel_2d.yaml`` (particle shifting with ``--shifting A``).  Exact steady flow (Landau &
+Lifshitz, Fluid Mechanics, sec. 18): u_theta = A r + B / r with A = omega R2^2 / (R2^2 - R1^2),
+B = -omega R1^2 R2^2 / (R2^2 - R1^2); the torque on the inner cylinder per unit length
+
+.. math::  T = 4 \\pi \\mu \\omega R_1^2 R_2^2 / (R_2^2 - R_1^2).
+
+The torque of the fluid on the inner wall's particles, sum_w (x_w - c) x F_w, from the pair sums by parts
+(``cylinder_channel_2d_budget.body_parts``: the viscous part, Morris with the ghost velocity, and the pressure
+part, zero in the continuum) every ``--every`` steps, and its window mean over [--from, --end] against T; also
+the torque that the fluid's own velocity profile carries (A r + B / r fitted to the particles 2 dx and more from
+both walls: -4 pi mu B) and u_theta's error in five radial bins.  (The turning outer wall's torque is not
+reported: its particles' ghost velocities are reset before this hook sees them.)
+The slowest transient decays as exp(-nu pi^2 t / (R2 - R1)^2) (3.9 per unit time for the defaults), so t = 2 leaves
+4e-4 of it.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import pathlib
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def scene(a) -> str:
+    box = a.r2 + 4 * a.dx
+    shift = f"\n  - {{name: particle_shifting, coefficient: {a.shifting}}}" if a.shifting > 0 else ""
+    return f"""sphframe: 1
+name: couette_wall_stress
+domain: {{dim: 2, bounds: [[{-box}, {box}], [{-box}, {box}]]}}
+boundaries:
+  - name: solid_wall
+    group: inner
+    region: {{type: circle, center: [0.0, 0.0], radius: {a.r1}}}
+    layout: {a.layout}
+  - name: solid_wall
+    group: outer
+    region: {{type: difference, of: [{{type: box, lower: [{-box}, {-box}], upper: [{box}, {box}]}},
+                                     {{type: circle, center: [0.0, 0.0], radius: {a.r2}}}]}}
+    motion: {{type: rotation, center: [0.0, 0.0], omega: {a.omega}}}
+particles:
+  - group: fluid
+    initial_condition:
+      name: fill
+      region: {{type: difference, of: [{{type: circle, center: [0.0, 0.0], radius: {a.r2}}},
+                                      {{type: circle, center: [0.0, 0.0], radius: {a.r1}}}]}}
+      spacing: {a.dx}
+      density: 1.0
+kernel: {{name: quintic_spline, h: {a.dx}}}
+equation_of_state: {{name: tait, rho0: 1.0, c0: {a.c0}, gamma: 7.0, p_background: {a.p_background}}}
+terms:
+  - {{name: continuity_density}}
+  - {{name: pressure_gradient}}
+  - {{name: morris_viscosity, nu: {a.nu}}}{shift}
+integrator: {{name: leapfrog, dt: {{cfl: 0.25}}}}
+run: {{end_time: {a.end}}}
+"""
+
+
+def azimuthal_profile(sim, a, nbins=5):
+    """The fluid's mean u_theta less the exact one in ``nbins`` radial bins across the gap."""
+    solid = np.zeros(sim.n, bool)
+    for b in sim.boundaries:
+        if b.count:
+            solid[b.offset:b.offset + b.count] = True
+    x, v = sim.fields["x"][~solid], sim.fields["v"][~solid]
+    r = np.hypot(x[:, 0], x[:, 1])
+    ut = (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]) / r
+    A = a.omega * a.r2**2 / (a.r2**2 - a.r1**2)
+    B = -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
+    k = np.clip(((r - a.r1) / (a.r2 - a.r1) * nbins).astype(int), 0, nbins - 1)
+    d = ut - (A * r + B / r)
+    # the fluid's own A r + B / r (least squares over the particles at least 2 dx from both walls): its torque
+    # -4 pi mu B on any circle
+    inner = (r > a.r1 + 2 * a.dx) & (r < a.r2 - 2 * a.dx)
+    coef = np.linalg.lstsq(np.column_stack([r[inner], 1 / r[inner]]), ut[inner], rcond=None)[0]
+    return np.append(np.array([d[k == b].mean() for b in range(nbins)]) / (a.omega * a.r2), -4 * np.pi * a.nu * coef[1])
+
+
+def exact_torque(a) -> float:
+    return 4 * np.pi * a.nu * a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--dx", type=float, default=0.067)
+    ap.add_argument("--r1", type=float, default=0.5)
+    ap.add_argument("--r2", type=float, default=1.0)
+    ap.add_argument("--layout", default="rings", choices=("rings", "lattice"))
+    ap.add_argument("--shifting", type=float, default=0.0, help="particle shifting coefficient A (0: none)")
+    ap.add_argument("--nu", type=float, default=0.1)
+    ap.add_argument("--omega", type=float, default=1.0)
+    ap.add_argument("--c0", type=float, default=10.0)
+    ap.add_argument("--p-background", dest="p_background", type=float, default=1.0)
+    ap.add_argument("--end", type=float, default=3.0)
+    ap.add_argument("--from", dest="lo", type=float, default=2.0)
+    ap.add_argument("--every", type=int, default=5)
+    a = ap.parse_args(argv)
+    spec = importlib.util.spec_from_file_location("budget", ROOT / "benchmarks" / "cylinder_channel_2d_budget.py")
+    bud = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bud)
+    from sphframe.analysis.forces import solid_walls
+    from sphframe.scenario.build import build_from_file
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = pathlib.Path(tmp) / "couette.yaml"
+        path.write_text(scene(a))
+        sim = build_from_file(str(path))
+    wall = solid_walls(sim)["inner"]
+    visc = next(t for t in sim.terms if t.name == "morris_viscosity")
+    rec, series, prof = {}, [], []
+    orig = wall.after_evaluate
+
+    def torque(s, w):
+        each = bud.body_parts(s, w, a.nu, float(visc.params.eta), per_particle=True)[4]
+        x = s.fields["x"][w.offset:w.offset + w.count]
+        return (x[:, 0, None] * each[:, :, 1] - x[:, 1, None] * each[:, :, 0]).sum(0)     # (pressure, viscous)
+
+    def hooked(s):
+        if rec.get("want"):
+            series.append((s.time, *torque(s, wall)))
+            if s.time >= a.lo:
+                prof.append(azimuthal_profile(s, a))
+            rec["want"] = False
+        orig(s)
+
+    wall.after_evaluate = hooked
+    t0 = time.perf_counter()
+    sim.initialise()
+    while sim.time < a.end * (1 - 1e-12):
+        if a.every > 1:
+            sim.run(end_time=a.end, max_steps=a.every - 1)
+        rec["want"] = True
+        sim.run(end_time=a.end, max_steps=1)
+    s = np.array(series)
+    w = s[:, 0] >= a.lo
+    tp, tv = s[w, 1].mean(), s[w, 2].mean()
+    T = exact_torque(a)
+    bins = np.mean(prof, axis=0)
+    Tf = bins[-1]
+    bins = bins[:-1]
+    print(f"the fluid's torque from its own profile A r + B / r, -4 pi mu B: {Tf:.6g} ({Tf / exact_torque(a) - 1:+.4%})")
+    print("u_theta - exact by radial bin, in units of omega R2: " + " ".join(f"{b:+.4f}" for b in bins))
+    print(f"dx {a.dx} (R1/dx {a.r1 / a.dx:.2f}, h/R1 {a.dx / a.r1:.3f}) layout {a.layout} shifting {a.shifting}: "
+          f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s; torque on the inner wall over "
+          f"t in [{s[w, 0][0]:.2f}, {s[w, 0][-1]:.2f}]: viscous {tv:.6g} ({tv / T - 1:+.4%} of the exact {T:.6g}), "
+          f"pressure {tp:.3g} ({tp / T:+.4%}), sum {tv + tp:.6g} ({(tv + tp) / T - 1:+.4%}); "
+          f"viscous sd {s[w, 2].std() / T:.4%}", flush=True)
+    return dict(viscous=tv, pressure=tp, exact=T, fluid=Tf, bins=bins, n=sim.n, steps=sim.step)
+
+
+if __name__ == "__main__":
+    main()

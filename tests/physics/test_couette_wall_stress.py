@@ -1,0 +1,57 @@
+"""The viscous stress of the fluid on a fixed convex no-slip wall (solid_wall, layout: rings, the Schäfer &
+Turek cylinder's) against the exact circular Couette torque T = 4 pi mu omega R1^2 R2^2 / (R2^2 - R1^2)
+(benchmarks/couette_wall_stress.py; docs/engineering.md, "The viscous stress on a curved wall").
+
+Measured (session 13, particle shifting 0.4, t in [2, 3]): torque error -8.9 % at dx = R1/5, -4.3 % at R1/10,
+-3.4 % at R1/15, -2.5 % at R1/20 (first-order convergence from below); the fluid's own profile A r + B / r
+carries +3.3 % at R1/5, +1.3 % to +1.5 % finer."""
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _couette(*args):
+    spec = importlib.util.spec_from_file_location("couette", ROOT / "benchmarks" / "couette_wall_stress.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.main(list(args))
+
+
+def test_exact_couette_torque():
+    spec = importlib.util.spec_from_file_location("couette", ROOT / "benchmarks" / "couette_wall_stress.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+
+    class A:
+        nu, omega, r1, r2 = 0.1, 1.0, 0.5, 1.0
+
+    # 4 pi nu omega R1^2 R2^2 / (R2^2 - R1^2) = 4 pi 0.1 0.25 / 0.75
+    assert np.isclose(mod.exact_torque(A), 4 * np.pi * 0.1 / 3)
+
+
+def test_the_wall_torque_of_a_coarse_couette_flow():
+    """dx = R1/5 (746 particles, ~2 300 steps): the wall's torque within 12 % (measured -8.9 %), the fluid's own
+    profile within 5 % (+3.3 %), u_theta within 6 % of omega R2 in every bin (+1.9 % to +4.7 %, the largest next to
+    the turning outer wall, a lattice staircase)."""
+    r = _couette("--dx", "0.1", "--shifting", "0.4")
+    assert abs(r["viscous"] / r["exact"] - 1) < 0.12
+    assert abs(r["pressure"]) < 0.01 * r["exact"]
+    assert abs(r["fluid"] / r["exact"] - 1) < 0.05
+    assert np.abs(r["bins"]).max() < 0.06
+
+
+@pytest.mark.slow
+def test_the_wall_torque_converges_with_dx():
+    """dx = R1/10 and R1/20: the error shrinks (measured -4.3 %, -2.5 %) and is below 6 % and 3.5 %."""
+    e10 = _couette("--dx", "0.05", "--shifting", "0.4")
+    e20 = _couette("--dx", "0.025", "--shifting", "0.4")
+    err10 = e10["viscous"] / e10["exact"] - 1
+    err20 = e20["viscous"] / e20["exact"] - 1
+    assert abs(err10) < 0.06 and abs(err20) < 0.035
+    assert abs(err20) < abs(err10)
