@@ -22,6 +22,20 @@ build_from_file(S + "/drop_formation.yaml", ["particles.0.initial_condition.n_pe
 """
 
 
+@pytest.fixture
+def bench():
+    """A script of benchmarks/ loaded as a module: ``bench("cylinder_channel_2d_profile").load_sph(...)``."""
+    import importlib.util
+
+    def load(name):
+        spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
+    return load
+
+
 def pytest_configure(config):
     """With pytest-xdist (``-n auto``): compile the shared functions once, before the workers start.
 

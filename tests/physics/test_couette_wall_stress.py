@@ -7,26 +7,12 @@ Measured (session 13, particle shifting 0.4, t in [2, 3]): torque error -8.9 % a
 carries +3.3 % at R1/5, +1.3 % to +1.5 % finer."""
 from __future__ import annotations
 
-import importlib.util
-import pathlib
-
 import numpy as np
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-
-def _couette(*args):
-    spec = importlib.util.spec_from_file_location("couette", ROOT / "benchmarks" / "couette_wall_stress.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.main(list(args))
-
-
-def test_exact_couette_torque():
-    spec = importlib.util.spec_from_file_location("couette", ROOT / "benchmarks" / "couette_wall_stress.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+def test_exact_couette_torque(bench):
+    mod = bench("couette_wall_stress")
 
     class A:
         nu, omega, r1, r2 = 0.1, 1.0, 0.5, 1.0
@@ -35,11 +21,11 @@ def test_exact_couette_torque():
     assert np.isclose(mod.exact_torque(A), 4 * np.pi * 0.1 / 3)
 
 
-def test_the_wall_torque_of_a_coarse_couette_flow():
+def test_the_wall_torque_of_a_coarse_couette_flow(bench):
     """dx = R1/5 (746 particles, ~2 300 steps): the wall's torque within 12 % (measured -8.9 %), the fluid's own
     profile within 5 % (+3.3 %), u_theta within 6 % of omega R2 in every bin (+1.9 % to +4.7 %, the largest next to
     the turning outer wall, a lattice staircase)."""
-    r = _couette("--dx", "0.1", "--shifting", "0.4")
+    r = bench("couette_wall_stress").main(["--dx", "0.1", "--shifting", "0.4"])
     assert abs(r["viscous"] / r["exact"] - 1) < 0.12
     assert abs(r["pressure"]) < 0.01 * r["exact"]
     assert abs(r["fluid"] / r["exact"] - 1) < 0.05
@@ -47,10 +33,11 @@ def test_the_wall_torque_of_a_coarse_couette_flow():
 
 
 @pytest.mark.slow
-def test_the_wall_torque_converges_with_dx():
+def test_the_wall_torque_converges_with_dx(bench):
     """dx = R1/10 and R1/20: the error shrinks (measured -4.3 %, -2.5 %) and is below 6 % and 3.5 %."""
-    e10 = _couette("--dx", "0.05", "--shifting", "0.4")
-    e20 = _couette("--dx", "0.025", "--shifting", "0.4")
+    couette = bench("couette_wall_stress")
+    e10 = couette.main(["--dx", "0.05", "--shifting", "0.4"])
+    e20 = couette.main(["--dx", "0.025", "--shifting", "0.4"])
     err10 = e10["viscous"] / e10["exact"] - 1
     err20 = e20["viscous"] / e20["exact"] - 1
     assert abs(err10) < 0.06 and abs(err20) < 0.035

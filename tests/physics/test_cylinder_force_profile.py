@@ -3,7 +3,6 @@ benchmarks/cylinder_channel_2d_profile.py): each wall particle's part of the for
 sectors conserve it, and a mirror run reflected into the scene's frame is the scene again."""
 from __future__ import annotations
 
-import importlib.util
 import pathlib
 
 import numpy as np
@@ -11,11 +10,6 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _fake_profile(path, rng, mirror_of=None):
@@ -39,8 +33,8 @@ def _fake_profile(path, rng, mirror_of=None):
              F=F, p_wall=np.zeros(n_w), p_fluid=p, u_fluid=u, n=10, t_from=3.0, t_to=4.0)
 
 
-def test_the_mirror_run_reflected_is_the_scene(tmp_path):
-    pr = _load("cylinder_channel_2d_profile")
+def test_the_mirror_run_reflected_is_the_scene(bench, tmp_path):
+    pr = bench("cylinder_channel_2d_profile")
     rng = np.random.default_rng(11)
     _fake_profile(tmp_path / "s.npz", rng)
     _fake_profile(tmp_path / "m.npz", rng, mirror_of=tmp_path / "s.npz")
@@ -54,8 +48,8 @@ def test_the_mirror_run_reflected_is_the_scene(tmp_path):
     assert np.isclose(raw["F"][:, :, 1].sum(), -s["F"][:, :, 1].sum())
 
 
-def test_sectors_conserve_the_force():
-    pr = _load("cylinder_channel_2d_profile")
+def test_sectors_conserve_the_force(bench):
+    pr = bench("cylinder_channel_2d_profile")
     rng = np.random.default_rng(2)
     th = rng.uniform(-np.pi, np.pi, 500)
     th[:3] = [-np.pi, np.pi, 0.0]  # the ends of the range and a sector edge
@@ -78,10 +72,10 @@ def test_sectors_conserve_the_force():
     assert n == 12
 
 
-def test_each_wall_particles_force_sums_to_the_body_force():
+def test_each_wall_particles_force_sums_to_the_body_force(bench):
     """body_parts(per_particle=True) on a coarse cylinder scene after some steps: the per-particle pressure and
     viscous forces add up to the totals, and the totals match the wall's own recorded force."""
-    bud = _load("cylinder_channel_2d_budget")
+    bud = bench("cylinder_channel_2d_budget")
     from sphframe.analysis.forces import solid_walls
     from sphframe.scenario.build import build_from_file
 
@@ -115,11 +109,11 @@ def test_each_wall_particles_force_sums_to_the_body_force():
     assert np.allclose(Fp + Fv, wall.force, rtol=1e-6, atol=1e-9 * np.abs(wall.force).max())
 
 
-def test_circle_momentum_balance_of_known_fields():
+def test_circle_momentum_balance_of_known_fields(bench):
     """circle_momentum on fields with closed-form circle integrals (72 points a circle, exact for these
     trigonometric polynomials): p = a y gives -oint p n ds = (0, -a pi r^2); u = (c y, d) with rho = 1 gives the
     flux -oint rho u (u.n) ds = (-pi c d r^2, 0); a constant velocity gradient has no net viscous force."""
-    bud = _load("cylinder_channel_2d_budget")
+    bud = bench("cylinder_channel_2d_budget")
     na, radii = 72, np.array([0.06, 0.07])
     theta = (np.arange(na) + 0.5) * 2 * np.pi / na - np.pi
     pts = np.stack([np.cos(theta), np.sin(theta)], -1)[None] * radii[:, None, None]     # centred at 0

@@ -4,19 +4,7 @@ uses) against naive references and a series of known
 statistics.  No simulation: synthetic series only."""
 from __future__ import annotations
 
-import importlib.util
-import pathlib
-
 import numpy as np
-
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def test_running_mean_matches_a_naive_window_mean():
@@ -30,8 +18,8 @@ def test_running_mean_matches_a_naive_window_mean():
     assert np.allclose(got, ref, rtol=0, atol=1e-12)
 
 
-def test_lift_error_bars_of_white_and_correlated_noise():
-    le = _load("cylinder_channel_2d_lift_error")
+def test_lift_error_bars_of_white_and_correlated_noise(bench):
+    le = bench("cylinder_channel_2d_lift_error")
     rng = np.random.default_rng(7)
     n, dt = 5000, 0.01
     t = np.arange(n) * dt
@@ -63,8 +51,8 @@ def test_block_means_match_a_naive_binning():
     assert np.allclose(np.stack([tb, yb], 1), np.array(ref), atol=1e-12)
 
 
-def test_antithetic_pair_cancels_the_part_common_to_a_scene_and_its_mirror():
-    le = _load("cylinder_channel_2d_lift_error")
+def test_antithetic_pair_cancels_the_part_common_to_a_scene_and_its_mirror(bench):
+    le = bench("cylinder_channel_2d_lift_error")
     rng = np.random.default_rng(11)
     t = np.arange(0.0, 10.0, 0.005)
     tm = t + 0.0013  # the mirror run's samples fall elsewhere
