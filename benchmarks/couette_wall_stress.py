@@ -69,24 +69,22 @@ run: {{end_time: {a.end}}}
 """
 
 
-def azimuthal_profile(sim, a, nbins=5):
-    """The fluid's mean u_theta less the exact one in ``nbins`` radial bins across the gap."""
-    solid = np.zeros(sim.n, bool)
-    for b in sim.boundaries:
-        if b.count:
-            solid[b.offset:b.offset + b.count] = True
-    x, v = sim.fields["x"][~solid], sim.fields["v"][~solid]
+def azimuthal_profile(sim, wall, a, nbins=5):
+    """The fluid's mean u_theta less the exact one in ``nbins`` radial bins across the gap (in units of
+    omega R2), and the torque its own profile carries (A r + B / r fitted to the particles 2 dx and more from both
+    walls: -4 pi mu B on any circle); the fluid rows are ``wall``'s."""
+    fl = wall._fluid_rows
+    x, v = sim.fields["x"][fl], sim.fields["v"][fl]
     r = np.hypot(x[:, 0], x[:, 1])
     ut = (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]) / r
     A = a.omega * a.r2**2 / (a.r2**2 - a.r1**2)
     B = -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
     k = np.clip(((r - a.r1) / (a.r2 - a.r1) * nbins).astype(int), 0, nbins - 1)
     d = ut - (A * r + B / r)
-    # the fluid's own A r + B / r (least squares over the particles at least 2 dx from both walls): its torque
-    # -4 pi mu B on any circle
     inner = (r > a.r1 + 2 * a.dx) & (r < a.r2 - 2 * a.dx)
     coef = np.linalg.lstsq(np.column_stack([r[inner], 1 / r[inner]]), ut[inner], rcond=None)[0]
-    return np.append(np.array([d[k == b].mean() for b in range(nbins)]) / (a.omega * a.r2), -4 * np.pi * a.nu * coef[1])
+    bins = np.array([d[k == b].mean() for b in range(nbins)]) / (a.omega * a.r2)
+    return bins, -4 * np.pi * a.nu * coef[1]
 
 
 def exact_torque(a) -> float:
@@ -132,7 +130,7 @@ def main(argv=None):
         if rec.get("want"):
             series.append((s.time, *torque(s, wall)))
             if s.time >= a.lo:
-                prof.append(azimuthal_profile(s, a))
+                prof.append(azimuthal_profile(s, wall, a))
             rec["want"] = False
         orig(s)
 
@@ -148,9 +146,8 @@ def main(argv=None):
     w = s[:, 0] >= a.lo
     tp, tv = s[w, 1].mean(), s[w, 2].mean()
     T = exact_torque(a)
-    bins = np.mean(prof, axis=0)
-    Tf = bins[-1]
-    bins = bins[:-1]
+    bins = np.mean([b for b, _ in prof], axis=0)
+    Tf = float(np.mean([tf for _, tf in prof]))
     print(f"the fluid's torque from its own profile A r + B / r, -4 pi mu B: {Tf:.6g} ({Tf / exact_torque(a) - 1:+.4%})")
     print("u_theta - exact by radial bin, in units of omega R2: " + " ".join(f"{b:+.4f}" for b in bins))
     print(f"dx {a.dx} (R1/dx {a.r1 / a.dx:.2f}, h/R1 {a.dx / a.r1:.3f}) layout {a.layout} shifting {a.shifting}: "

@@ -118,17 +118,19 @@ def _fit(sim, pts, fl, tree):
     return u, p, rho, gu
 
 
-def control_volume(sim, box, nu, ds):
-    """Force on the body inside ``box`` = (x0, x1, y0, y1) from the momentum balance of the fluid in it."""
+def fluid_tree(sim, wall):
+    """The fluid rows (every row no boundary owns: the solid wall's own ``_fluid_rows``) and a k-d tree of
+    their positions, for the least-squares fits of one sample."""
     from scipy.spatial import cKDTree
 
+    fl = wall._fluid_rows
+    return fl, cKDTree(sim.fields["x"][fl])
+
+
+def control_volume(sim, box, nu, ds, fl, tree):
+    """Force on the body inside ``box`` = (x0, x1, y0, y1) from the momentum balance of the fluid in it
+    (``fl``, ``tree``: :func:`fluid_tree`)."""
     x0, x1, y0, y1 = box
-    solid = np.zeros(sim.n, bool)
-    for b in sim.boundaries:
-        if b.count:
-            solid[b.offset:b.offset + b.count] = True
-    fl = np.nonzero(~solid)[0]
-    tree = cKDTree(sim.fields["x"][fl])
     parts = {"f": np.zeros(2), "p": np.zeros(2), "v": np.zeros(2)}
     for (a, b), n in ((((x0, y0), (x1, y0)), (0.0, -1.0)), (((x1, y0), (x1, y1)), (1.0, 0.0)),
                       (((x1, y1), (x0, y1)), (0.0, 1.0)), (((x0, y1), (x0, y0)), (-1.0, 0.0))):
@@ -197,16 +199,9 @@ PROFILE_ANGLES = 72
 PROFILE_OFFSETS = (1.0, 2.0, 3.0)
 
 
-def _profile_fluid(sim, prof):
+def _profile_fluid(sim, prof, fl, tree):
     """Add the fluid's p and u on the profile circles (first-order least squares) to the running sums."""
-    from scipy.spatial import cKDTree
-
-    solid = np.zeros(sim.n, bool)
-    for b in sim.boundaries:
-        if b.count:
-            solid[b.offset:b.offset + b.count] = True
-    fl = np.nonzero(~solid)[0]
-    u, p, rho, gu = _fit(sim, prof["pts"], fl, cKDTree(sim.fields["x"][fl]))
+    u, p, rho, gu = _fit(sim, prof["pts"], fl, tree)
     prof["p_fluid"] += p
     prof["u_fluid"] += u
     prof["cv"] += circle_momentum(prof, u, p, rho, gu)
@@ -236,9 +231,9 @@ def circle_momentum(prof, u, p, rho, gu):
 def _write_profile(path, prof):
     """The time means so far (sums over the n samples divided by n) with the geometry."""
     n = prof["n"]
-    keep = {k: v for k, v in prof.items() if k not in ("F", "p_wall", "p_fluid", "u_fluid", "cv")}
-    np.savez(path, F=prof["F"] / n, p_wall=prof["p_wall"] / n, p_fluid=prof["p_fluid"] / n,
-             u_fluid=prof["u_fluid"] / n, cv=prof["cv"] / n, **keep)
+    sums = ("F", "p_fluid", "u_fluid", "cv")
+    keep = {k: v for k, v in prof.items() if k not in sums}
+    np.savez(path, **{k: prof[k] / n for k in sums}, **keep)
 
 
 def main():
@@ -260,7 +255,7 @@ def main():
     ap.add_argument("--to", dest="hi", type=float, default=None)
     ap.add_argument("--profile", default=None,
                     help="accumulate, from --from on, the time means of each wall particle's pressure and viscous "
-                         "force and p, of the fluid's p and u on circles R + (1, 2, 3) dx around the body and of the "
+                         "force, of the fluid's p and u on circles R + (1, 2, 3) dx around the body and of the "
                          "momentum balance on them; write them to this .npz (cylinder_channel_2d_profile.py reads it)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
     a = ap.parse_args()
@@ -287,7 +282,7 @@ def main():
         rad = R + dx * np.asarray(PROFILE_OFFSETS)
         pts = c[None, None, :] + rad[:, None, None] * np.stack([np.cos(th), np.sin(th)], -1)[None, :, :]
         prof = dict(x_wall=x0, center=c, R=R, dx=dx, theta=th, radii=rad, pts=pts.reshape(-1, 2),
-                    F=np.zeros((wall.count, 2, 2)), p_wall=np.zeros(wall.count),
+                    F=np.zeros((wall.count, 2, 2)),
                     p_fluid=np.zeros(pts.shape[0] * pts.shape[1]), u_fluid=np.zeros((pts.shape[0] * pts.shape[1], 2)),
                     cv=np.zeros((len(rad), 3, 2)), nu=nu, n=0, t_from=a.lo, t_to=a.lo)
 
@@ -297,7 +292,6 @@ def main():
             rec["parts"] = body_parts(s, wall, nu, eta, per_particle=on)
             if on:
                 prof["F"] += rec["parts"][4]
-                prof["p_wall"] += s.fields["p"][wall.offset:wall.offset + wall.count]
             rec["want"] = False
         orig(s)
 
@@ -315,11 +309,12 @@ def main():
         if "parts" not in rec:
             continue
         Fp, Fv, G, pm = rec.pop("parts")[:4]
+        fl, tree = fluid_tree(sim, wall)
         if prof is not None and sim.time >= a.lo:
-            _profile_fluid(sim, prof)
+            _profile_fluid(sim, prof, fl, tree)
             if prof["n"] % 100 == 0:
                 _write_profile(a.profile, prof)
-        cv = control_volume(sim, a.cv, nu, dx / 2)
+        cv = control_volume(sim, a.cv, nu, dx / 2, fl, tree)
         Fcv = cv["f"] + cv["p"] + cv["v"]
         row = [sim.time, *_coef(wall.force), *_coef(Fp), *_coef(Fv), *_coef(G), pm, *_coef(Fcv),
                _coef(cv["f"])[0], _coef(cv["p"])[0], _coef(cv["v"])[0], inflow_mean_speed(sim, ob),

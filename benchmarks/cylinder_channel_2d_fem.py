@@ -95,8 +95,7 @@ def mesh(h, hfar, R, cx, yc, H, L=2.2, order=2):
 
 def solve(args):
     from scipy.sparse.linalg import splu
-    from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, Functional,
-                       LinearForm, bmat)
+    from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, LinearForm, bmat
     from skfem.helpers import ddot, div, dot, grad
 
     R, cx, yc, H, L, nu, um = args.radius, args.cx, args.yc, args.height, 2.2, args.nu, args.um
@@ -159,68 +158,59 @@ def solve(args):
     t_solve = time.perf_counter() - t0
     u, p = sol[:nu_dofs], sol[nu_dofs:]
     # p is fixed by the do-nothing outflow; the force from the residual with phi = e on the cylinder
+    z = bu.interpolate(u)
+    residual = A @ u + conv.assemble(bu, z=z) + B.T @ p
     res = {}
     for name, comp in (("cD", 0), ("cL", 1)):
         phi = np.zeros(nu_dofs)
         phi[cyl.nodal[f"u^{comp + 1}"]] = 1.0
         phi[cyl.facet[f"u^{comp + 1}"]] = 1.0
-        z = bu.interpolate(u)
-        r = phi @ (A @ u + conv.assemble(bu, z=z) + B.T @ p)
-        res[name] = -2.0 * r / (U**2 * D)
-    # surface parts on the cylinder
-    fb_u = FacetBasis(m, eu, facets=cyl_facets, intorder=8)
-    fb_p = fb_u.with_element(ep)
-
-    def part(kind, comp):
-        @Functional
-        def f(w):
-            n = w.n  # outward of the fluid domain, into the cylinder
-            gu = w["u"].grad
-            if kind == "p":
-                return w["p"] * n[comp]
-            S = gu + np.einsum("ij...->ji...", gu) if kind == "v" else gu
-            return -nu * (S[comp, 0] * n[0] + S[comp, 1] * n[1])
-        return 2.0 * f.assemble(fb_u, u=fb_u.interpolate(u), p=fb_p.interpolate(p)) / (U**2 * D)
-
+        res[name] = -2.0 * (phi @ residual) / (U**2 * D)
+    # the parts on the cylinder, by surface integrals
+    th, Fp, Fv, Fv1 = surface_forces(m, eu, ep, u, p, cyl_facets, args, U, D)
     for comp, c in ((0, "D"), (1, "L")):
-        res[f"c{c}p"] = part("p", comp)
-        res[f"c{c}v"] = part("v", comp)
-        res[f"c{c}v1"] = part("v1", comp)
+        res[f"c{c}p"], res[f"c{c}v"], res[f"c{c}v1"] = Fp[comp].sum(), Fv[comp].sum(), Fv1[comp].sum()
     res.update(n_u=nu_dofs, n_p=np_dofs, newton=it + 1, solve_s=round(t_solve, 1))
     if args.profile:
-        _profile(args, m, eu, ep, bu, bp, u, p, cyl_facets, U, D)
+        _profile(args, m, u, p, th, Fp, Fv)
     return res
 
 
-def _profile(args, m, eu, ep, bu, bp, u, p, cyl_facets, U, D):
-    """Write the force on the cylinder by quadrature point (angle, pressure and viscous force coefficients,
-    2 (p n, -nu (grad u + grad u^T) n) ds / (U^2 D)) and p, u on the circles R + (1, 2, 3) dx (as the SPH
-    profile of ``cylinder_channel_2d_budget.py --profile``) to an .npz."""
-    from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, MeshTri
+def surface_forces(m, eu, ep, u, p, cyl_facets, args, U, D):
+    """The force coefficients on the cylinder by quadrature point of its facets: the angle of each point and
+    2 p n ds / (U^2 D), -2 nu (grad u + grad u^T) n ds / (U^2 D) and the same with grad u alone (n out of the
+    fluid, into the body), each of shape (2, points)."""
+    from skfem import FacetBasis
 
-    cx, yc, R, nu = args.cx, args.yc, args.radius, args.nu
     fb = FacetBasis(m, eu, facets=cyl_facets, intorder=8)
-    fp_ = fb.with_element(ep)
-    uu, pp = fb.interpolate(u), fp_.interpolate(p)
+    uu, pp = fb.interpolate(u), fb.with_element(ep).interpolate(p)
     n, X, wts = fb.normals, fb.global_coordinates(), fb.dx
     g = uu.grad
-    S = g + np.einsum("ij...->ji...", g)
-    Fp = 2.0 * pp.value[None] * n * wts[None] / (U**2 * D)
-    Fv = -2.0 * nu * np.einsum("ij...,j...->i...", S, n) * wts[None] / (U**2 * D)
-    th = np.arctan2(X.value[1] - yc, X.value[0] - cx)
+    k = 2.0 / (U**2 * D)
+    Fp = k * pp.value[None] * n * wts[None]
+    Fv = -k * args.nu * _gdot(g + np.einsum("ij...->ji...", g), n) * wts[None]
+    Fv1 = -k * args.nu * _gdot(g, n) * wts[None]
+    th = np.arctan2(X.value[1] - args.yc, X.value[0] - args.cx)
+    return th.ravel(), Fp.reshape(2, -1), Fv.reshape(2, -1), Fv1.reshape(2, -1)
+
+
+def _profile(args, m, u, p, th, Fp, Fv):
+    """Write the force on the cylinder by quadrature point (:func:`surface_forces`: angle, pressure and viscous
+    parts) and p, u on the circles R + (1, 2, 3) dx (as the SPH profile of ``cylinder_channel_2d_budget.py
+    --profile``) to an .npz."""
+    from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, MeshTri
+
+    cx, yc, R = args.cx, args.yc, args.radius
     # point values on circles: the same P2 dofs on the straight-sided mesh (the circles lie off the curved cells)
     lin = MeshTri(m.p, m.t)
     bl, bpl = Basis(lin, ElementVector(ElementTriP2())), Basis(lin, ElementTriP1())
     ang = (np.arange(720) + 0.5) * 2 * np.pi / 720 - np.pi
     rad = R + args.dx * np.array([1.0, 2.0, 3.0])
     pts = np.stack([cx + rad[:, None] * np.cos(ang)[None], yc + rad[:, None] * np.sin(ang)[None]]).reshape(2, -1)
-    Pu = bl.probes(pts)
-    uv = (Pu @ u).reshape(2, -1) if (Pu @ u).size == 2 * pts.shape[1] else None
-    if uv is None:
-        raise RuntimeError("probe layout")
+    uv = (bl.probes(pts) @ u).reshape(2, 3, -1)
     pv = bpl.probes(pts) @ p
-    np.savez(args.profile, theta=th.ravel(), Fp=Fp.reshape(2, -1), Fv=Fv.reshape(2, -1), ang=ang, radii=rad,
-             p_circ=pv.reshape(3, -1), u_circ=uv.reshape(2, 3, -1), dx=args.dx, R=R, center=np.array([cx, yc]))
+    np.savez(args.profile, theta=th, Fp=Fp, Fv=Fv, ang=ang, radii=rad, p_circ=pv.reshape(3, -1), u_circ=uv,
+             dx=args.dx, R=R, center=np.array([cx, yc]))
 
 
 def _gdot(g, z):

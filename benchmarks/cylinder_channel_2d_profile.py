@@ -53,12 +53,11 @@ def load_sph(path, mirror=False):
         order = np.argsort(ang)
         ang, p, u = ang[order], p[:, order], u[:, order]
     cv = None
-    if "cv" in z:  # the momentum balance on the circles (circle, part, xy)
+    if "cv" in z:  # the momentum balance on the circles (circle, part, xy); absent from files written before it
         cv = _coef(z["cv"]).copy()
         if mirror:
             cv[..., 1] *= -1
-    return dict(th=th, F=F, ang=ang, p=p, u=u, n=int(z["n"]), t=(float(z["t_from"]), float(z["t_to"])),
-                dx=float(z["dx"]), cv=cv)
+    return dict(th=th, F=F, ang=ang, p=p, u=u, n=int(z["n"]), t=(float(z["t_from"]), float(z["t_to"])), cv=cv)
 
 
 def circle_force(ang, p, r):
@@ -74,8 +73,8 @@ def sector_normal(edges, R):
 
 
 def sectors(width):
-    edges = np.radians(np.arange(-180.0, 180.0 + 1e-9, width))
-    return edges
+    """The sector edges, -180 to 180 degrees in steps of ``width``, in radians."""
+    return np.radians(np.arange(-180.0, 180.0 + 1e-9, width))
 
 
 def _bin(theta, values, edges):
@@ -145,8 +144,7 @@ def report(scene, fem, width, mirror=None):
                   f"c_L {t[1]:+.5f} ({cv[k, 0, 1]:+.5f} / {cv[k, 1, 1]:+.5f} / {cv[k, 2, 1]:+.5f})")
     print("pressure on the circles R + k dx less its mean round the circle (SPH, FEM) and the speed |u| (SPH, FEM), "
           "by sector")
-    nr = scene["p"].shape[0]
-    for k in range(nr):
+    for k in range(scene["p"].shape[0]):
         ps = np.mean([r["p"][k] - r["p"][k].mean() for r in runs], axis=0)
         us = np.mean([np.hypot(*r["u"][k].T) for r in runs], axis=0)
         pf = fem["p_circ"][k] - fem["p_circ"][k].mean()

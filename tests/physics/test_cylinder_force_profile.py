@@ -30,7 +30,7 @@ def _fake_profile(path, rng, mirror_of=None):
         p = src["p_fluid"].reshape(nr, na)[:, flip].ravel()
         u = (src["u_fluid"].reshape(nr, na, 2)[:, flip] * [1.0, -1.0]).reshape(-1, 2)
     np.savez(path, x_wall=xw, center=np.zeros(2), R=0.05, dx=0.01, theta=theta, radii=0.05 + 0.01 * np.arange(1, 4),
-             F=F, p_wall=np.zeros(n_w), p_fluid=p, u_fluid=u, n=10, t_from=3.0, t_to=4.0)
+             F=F, p_fluid=p, u_fluid=u, n=10, t_from=3.0, t_to=4.0)
 
 
 def test_the_mirror_run_reflected_is_the_scene(bench, tmp_path):
