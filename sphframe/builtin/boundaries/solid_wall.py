@@ -49,20 +49,113 @@ def solid_sums(x, box, pmask, start, idx, w0, w1, solid, v, p, rho, c, inv_h, cw
             srho[a] += W * rho[j]
             sc[a] += W * c[j]
     return S, sv, sr, sp, srho, sc
+
+
+@numba.njit(**_JIT)
+def _sep(x, j, p, box, pmask, e):
+    # e = x[j] - p (the nearest periodic image along the periodic axes); returns |e|^2
+    r2 = 0.0
+    for d in range(x.shape[1]):
+        t = x[j, d] - p[d]
+        if pmask[d]:
+            t -= box[d] * np.rint(t / box[d])
+        e[d] = t
+        r2 += t * t
+    return r2
+
+
+@numba.njit(**_JIT)
+def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_max, tol):
+    # the fluid's velocity at the mirror points xm[a] of the wall particles w0 + a: a first-order weighted
+    # least-squares fit v(y) = c0 + (y - xm) . C around xm, over the neighbour list of the fluid particle
+    # nearest to xm among the wall particle's own neighbours (its host); ok[a] = False where there is no host
+    # within the support or the fit is singular
+    n = w1 - w0
+    dim = x.shape[1]
+    out = np.zeros((n, dim))
+    ok = np.zeros(n, np.bool_)
+    e = np.empty(dim)
+    M = np.empty((dim + 1, dim + 1))
+    R = np.empty((dim + 1, dim))
+    sup2 = (q_max / inv_h) ** 2
+    for a in range(n):
+        w = w0 + a
+        host = -1
+        best = sup2
+        for k in range(start[w], start[w + 1]):
+            j = idx[k]
+            if solid[j]:
+                continue
+            r2 = _sep(x, j, xm[a], box, pmask, e)
+            if r2 < best:
+                best = r2
+                host = j
+        if host < 0:
+            continue
+        M[:, :] = 0.0
+        R[:, :] = 0.0
+        for kk in range(start[host], start[host + 1] + 1):
+            j = host if kk == start[host + 1] else idx[kk]
+            if solid[j]:
+                continue
+            q = math.sqrt(_sep(x, j, xm[a], box, pmask, e)) * inv_h
+            if q >= q_max:
+                continue
+            W = cw * _kf(q)
+            M[0, 0] += W
+            for d in range(dim):
+                M[0, d + 1] += W * e[d]
+                M[d + 1, 0] += W * e[d]
+                R[0, d] += W * v[j, d]
+                for b in range(dim):
+                    M[d + 1, b + 1] += W * e[d] * e[b]
+                    R[d + 1, b] += W * e[d] * v[j, b]
+        S = M[0, 0]
+        if S <= 0.0:
+            continue
+        # singular (or nearly): the centred second moments' determinant against (tol h^2)^dim
+        det = 1.0
+        if dim == 2:
+            c00 = M[1, 1] / S - (M[0, 1] / S) ** 2
+            c11 = M[2, 2] / S - (M[0, 2] / S) ** 2
+            c01 = M[1, 2] / S - M[0, 1] * M[0, 2] / S ** 2
+            det = c00 * c11 - c01 * c01
+        else:
+            C = np.empty((dim, dim))
+            for d in range(dim):
+                for b in range(dim):
+                    C[d, b] = M[d + 1, b + 1] / S - M[0, d + 1] * M[0, b + 1] / S ** 2
+            det = np.linalg.det(C)
+        if det <= (tol / (inv_h * inv_h)) ** dim:
+            continue
+        c = np.linalg.solve(M, R)
+        for d in range(dim):
+            out[a, d] = c[0, d]
+        ok[a] = True
+    return out, ok
 """
 _sums_cache: dict = {}
+#: ``velocity: mirror`` falls back to the Shepard mean where the fit's centred second moments have a
+#: determinant below (MIRROR_TOL h^2)^dim (fewer than dim + 1 neighbours in general position)
+MIRROR_TOL = 1e-3
 
 
-def _solid_sums_for(kernel_cls):
-    fn = _sums_cache.get(kernel_cls)
-    if fn is None:
+def _solid_module_for(kernel_cls):
+    """The generated module of the wall sums for this kernel: ``solid_sums`` (Shepard) and ``solid_mirror``
+    (the linear fit at the mirror points of ``velocity: mirror``)."""
+    mod = _sums_cache.get(kernel_cls)
+    if mod is None:
         from ...compile import codegen
 
         ref = codegen.import_ref(kernel_cls.shape)
-        fn = codegen.generated("sphframe.builtin.boundaries.solid_wall", {ref: "_kf"}, _SUMS_BODY.splitlines(),
-                               "sphframe_solid").solid_sums
-        _sums_cache[kernel_cls] = fn
-    return fn
+        mod = codegen.generated("sphframe.builtin.boundaries.solid_wall", {ref: "_kf"}, _SUMS_BODY.splitlines(),
+                                "sphframe_solid")
+        _sums_cache[kernel_cls] = mod
+    return mod
+
+
+def _solid_sums_for(kernel_cls):
+    return _solid_module_for(kernel_cls).solid_sums
 
 
 class _Motion(BaseModel):
@@ -139,6 +232,11 @@ class SolidWallParams(BoundaryParams):
     condition: Literal["no_slip", "free_slip"] = Field(
         "no_slip", description="'no_slip': wall velocity 2 v_wall - <v_f>; 'free_slip': only the normal component "
         "is mirrored, the tangential one is the fluid's <v_f> (no shear)")
+    velocity: Literal["shepard", "mirror"] = Field(
+        "shepard", description="the fluid velocity <v_f> that the condition reflects: 'shepard': the kernel-weighted "
+        "mean of the fluid neighbours (Adami et al. 2012); 'mirror': the fluid's velocity at the wall particle's "
+        "mirror image across the surface, x_w + 2 d n_w, from a linear least-squares fit to the same neighbours "
+        "(exact for a linear velocity field whatever the particles' arrangement; one process only)")
     thickness: float | None = Field(
         None, gt=0, description="depth of the wall layer (default: the largest neighbour cut-off of the scene's "
         "terms and equation of state, long-range cohesion included)", json_schema_extra={"units": "length"})
@@ -190,6 +288,26 @@ class SolidWall(Boundary):
     the Shepard density; the sound speed follows from it.  Wall particles without fluid neighbours keep
     :math:`v_w` and their last pressure.
 
+    With ``velocity: mirror`` the :math:`\\bar v_w` that the condition reflects is instead the fluid's velocity
+    at the wall particle's mirror image across the surface, :math:`x_m = x_w + 2 d_w n_w` (:math:`d_w` its
+    depth), from a first-order weighted least-squares fit around :math:`x_m`,
+
+    .. math::
+
+        \\min_{c_0, C} \\sum_f W(|x_f - x_m|)\\,\\big|v_f - c_0 - C\\,(x_f - x_m)\\big|^2,
+        \\qquad \\bar v_w = c_0,
+
+    over the neighbour list of the fluid particle nearest to :math:`x_m` (the fit of the ghost nodes of
+    Marrone et al. 2011 and of mDBC, English et al. 2022, for the velocity).  It continues a linear velocity
+    field into the wall exactly, whatever the particles' arrangement; the Shepard mean is exact only where
+    the fluid sits symmetrically about the mirror point (a lattice: on a jittered one it misses by several
+    per cent of the field's change over a spacing, ``tests/physics/test_solid_wall_mirror.py``).  In the
+    flows measured so far the two give the same result: the cylinder channel's approach flow keeps its
+    no-slip planes within 0.01 spacings of the walls with either, and circular Couette's torque moves by
+    0.2 % (docs/engineering.md, "The approach flow", session 14).  Where no fluid particle lies within the
+    support of :math:`x_w` or the fit is singular, the Shepard mean is used.  One process only (refused on
+    MPI ranks, exit 2).
+
     Motion (``motion``): the wall's particles are advanced by the scene's integrator like fluid
     particles, with the exact rigid-body acceleration of the prescribed motion in place of the pair
     forces: translation (:math:`a = 0`), oscillation (:math:`a = -\\omega^2 (x - x_0)`, so
@@ -213,6 +331,8 @@ class SolidWall(Boundary):
     cancel), recorded before the rates are zeroed; see :mod:`sphframe.analysis.forces`.
 
     Reference: S. Adami, X. Y. Hu, N. A. Adams, J. Comput. Phys. 231, 7057-7075 (2012);
+    S. Marrone et al., Comput. Methods Appl. Mech. Engrg. 200, 1526-1542 (2011) and A. English et al.,
+    Comp. Part. Mech. 9, 1-15 (2022) (the mirror-point fit);
     W. Kabsch, Acta Cryst. A 32, 922 (1976) (best-fit rotation).
     """
 
@@ -364,6 +484,13 @@ class SolidWall(Boundary):
         k = next((k for k, b in enumerate(sim.boundaries) if b is self), None)
         self._where = (f"boundaries[{k}].region" if k is not None else "region") + \
             f" ('{self.name}', group '{self.params.group}')"
+        if self.params.velocity == "mirror" and sim.exchange is not None:
+            from ...errors import ScenarioError
+
+            raise ScenarioError(f"'velocity: mirror' of solid_wall group '{self.params.group}' runs on one process "
+                                "only (its fit takes the neighbour list of a fluid particle, which a ghost row lacks "
+                                "on an MPI rank); valid choices here: 'shepard'",
+                                path=f"boundaries[{k}].velocity" if k is not None else "velocity")
         evolved = {name for name, _ in sim.evolved}
         self._state0 = {k: sim.fields[k][self.offset:self.offset + self.count].copy()
                         for k in ("rho",) if k in evolved}
@@ -461,6 +588,13 @@ class SolidWall(Boundary):
         has = S > 0
         Sd = np.where(has, S, 1.0)
         vf = sv / Sd[:, None]
+        if self.params.velocity == "mirror":
+            x = f["x"][w0:w1]
+            xm = x + 2.0 * self._depth[:, None] * self.normals(x)
+            vm, ok = _solid_module_for(type(sim.kernel)).solid_mirror(
+                f["x"], sim.box, sim.periodic_mask, start, idx, w0, w1, self._solid, f["v"], xm, inv_h, cw,
+                float(sim.kernel.q_max), MIRROR_TOL)
+            vf = np.where(ok[:, None], vm, vf)   # no host or a singular fit: the Shepard mean
         if self.params.condition == "no_slip":
             vt = 2.0 * vw - vf
         else:
