@@ -45,11 +45,13 @@ boundaries:
     group: inner
     region: {{type: circle, center: [0.0, 0.0], radius: {a.r1}}}
     layout: {a.layout}
+    velocity: {a.velocity}
   - name: solid_wall
     group: outer
     region: {{type: difference, of: [{{type: box, lower: [{-box}, {-box}], upper: [{box}, {box}]}},
                                      {{type: circle, center: [0.0, 0.0], radius: {a.r2}}}]}}
     motion: {{type: rotation, center: [0.0, 0.0], omega: {a.omega}}}
+    velocity: {a.velocity}
 particles:
   - group: fluid
     initial_condition:
@@ -84,7 +86,13 @@ def azimuthal_profile(sim, wall, a, nbins=5):
     inner = (r > a.r1 + 2 * a.dx) & (r < a.r2 - 2 * a.dx)
     coef = np.linalg.lstsq(np.column_stack([r[inner], 1 / r[inner]]), ut[inner], rcond=None)[0]
     bins = np.array([d[k == b].mean() for b in range(nbins)]) / (a.omega * a.r2)
-    return bins, -4 * np.pi * a.nu * coef[1]
+    return bins, -4 * np.pi * a.nu * coef[1], coef
+
+
+def effective_radii(A, B, omega):
+    """The radii where the profile A r + B / r meets the walls' velocities: u = 0 at R1 (R1^2 = -B / A) and
+    u = omega R2 at R2 (R2^2 = B / (omega - A)); the exact profile gives the walls' own radii."""
+    return float(np.sqrt(-B / A)), float(np.sqrt(B / (omega - A)))
 
 
 def exact_torque(a) -> float:
@@ -97,6 +105,8 @@ def main(argv=None):
     ap.add_argument("--r1", type=float, default=0.5)
     ap.add_argument("--r2", type=float, default=1.0)
     ap.add_argument("--layout", default="rings", choices=("rings", "lattice"))
+    ap.add_argument("--velocity", default="shepard", choices=("shepard", "mirror"),
+                    help="the walls' velocity extrapolation (solid_wall's 'velocity')")
     ap.add_argument("--shifting", type=float, default=0.0, help="particle shifting coefficient A (0: none)")
     ap.add_argument("--nu", type=float, default=0.1)
     ap.add_argument("--omega", type=float, default=1.0)
@@ -146,16 +156,20 @@ def main(argv=None):
     w = s[:, 0] >= a.lo
     tp, tv = s[w, 1].mean(), s[w, 2].mean()
     T = exact_torque(a)
-    bins = np.mean([b for b, _ in prof], axis=0)
-    Tf = float(np.mean([tf for _, tf in prof]))
+    bins = np.mean([b for b, _, _ in prof], axis=0)
+    Tf = float(np.mean([tf for _, tf, _ in prof]))
+    Af, Bf = np.mean([c for _, _, c in prof], axis=0)
+    r1e, r2e = effective_radii(Af, Bf, a.omega)
     print(f"the fluid's torque from its own profile A r + B / r, -4 pi mu B: {Tf:.6g} ({Tf / exact_torque(a) - 1:+.4%})")
+    print(f"the no-slip radii that profile sees: R1 {r1e:.6f} ({(r1e - a.r1) / a.dx:+.3f} dx), "
+          f"R2 {r2e:.6f} ({(r2e - a.r2) / a.dx:+.3f} dx)")
     print("u_theta - exact by radial bin, in units of omega R2: " + " ".join(f"{b:+.4f}" for b in bins))
     print(f"dx {a.dx} (R1/dx {a.r1 / a.dx:.2f}, h/R1 {a.dx / a.r1:.3f}) layout {a.layout} shifting {a.shifting}: "
           f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s; torque on the inner wall over "
           f"t in [{s[w, 0][0]:.2f}, {s[w, 0][-1]:.2f}]: viscous {tv:.6g} ({tv / T - 1:+.4%} of the exact {T:.6g}), "
           f"pressure {tp:.3g} ({tp / T:+.4%}), sum {tv + tp:.6g} ({(tv + tp) / T - 1:+.4%}); "
           f"viscous sd {s[w, 2].std() / T:.4%}", flush=True)
-    return dict(viscous=tv, pressure=tp, exact=T, fluid=Tf, bins=bins, n=sim.n, steps=sim.step)
+    return dict(viscous=tv, pressure=tp, exact=T, fluid=Tf, bins=bins, n=sim.n, steps=sim.step, radii=(r1e, r2e))
 
 
 if __name__ == "__main__":
