@@ -257,6 +257,11 @@ def main():
                     help="accumulate, from --from on, the time means of each wall particle's pressure and viscous "
                          "force, of the fluid's p and u on circles R + (1, 2, 3) dx around the body and of the "
                          "momentum balance on them; write them to this .npz (cylinder_channel_2d_profile.py reads it)")
+    ap.add_argument("--functional", default=None,
+                    help="from --from on, every 0.05 s: the same force sums on the finite-element solution "
+                         "(cylinder_channel_2d_fem.py, extra reference) put on this sample's particles near the "
+                         "body, beside the run's own; one row per sample to this file "
+                         "(cylinder_channel_2d_force_functional.py: what the force sum makes of the exact flow)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
     a = ap.parse_args()
     if a.summary:
@@ -286,10 +291,20 @@ def main():
                     p_fluid=np.zeros(pts.shape[0] * pts.shape[1]), u_fluid=np.zeros((pts.shape[0] * pts.shape[1], 2)),
                     cv=np.zeros((len(rad), 3, 2)), nu=nu, n=0, t_from=a.lo, t_to=a.lo)
 
+    func = None
+    if a.functional:
+        import importlib.util
+        spec = importlib.util.spec_from_file_location("ffunc", ROOT / "benchmarks" / "cylinder_channel_2d_force_functional.py")
+        ffunc = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(ffunc)
+        func = ffunc.Functional(sim, wall, nu, eta, a.functional)
+
     def hooked(s):
         if rec.get("want"):
             on = prof is not None and s.time >= a.lo
             rec["parts"] = body_parts(s, wall, nu, eta, per_particle=on)
+            if func is not None and s.time >= a.lo:
+                func.sample(s, rec["parts"])
             if on:
                 prof["F"] += rec["parts"][4]
             rec["want"] = False

@@ -128,3 +128,33 @@ def test_circle_momentum_balance_of_known_fields(bench):
         assert np.allclose(out[k, 0], [-np.pi * c * d * r**2, 0.0], atol=1e-13)
         assert np.allclose(out[k, 1], [0.0, -a * np.pi * r**2], atol=1e-13)
         assert np.allclose(out[k, 2], 0.0, atol=1e-13)
+
+
+def test_force_functional_puts_every_field_back_and_reads_a_uniform_pressure_as_G(tmp_path, bench):
+    """cylinder_channel_2d_force_functional.Functional (budget --functional): on fluid at rest with a uniform
+    pressure P (u = 0, p = P - p0), the force sums on the wall are P G (G the uniform-pressure sum) and no viscous
+    force; and every field the sample touched is back, bit for bit, after it."""
+    from sphframe.analysis.forces import solid_walls
+    from sphframe.scenario.build import build_from_file
+
+    ff, bud = bench("cylinder_channel_2d_force_functional"), bench("cylinder_channel_2d_budget")
+    sim = build_from_file(str(ROOT / "scenarios" / "cylinder_channel_2d.yaml"),
+                          ["domain.bounds=[[-0.07,0.6],[0.0,0.41]]", "particles.0.initial_condition.region.of.0.upper=[0.6,0.41]",
+                           "boundaries.0.outlet.position=0.45"])
+    sim.initialise()
+    sim.run(max_steps=3)
+    wall = solid_walls(sim)["cylinder"]
+    P, p0 = 0.37, 0.1
+    func = ff.Functional(sim, wall, 1e-3, 0.1, str(tmp_path / "f.log"), p0=p0,
+                         evaluate=lambda pts: (np.zeros_like(pts), np.full(pts.shape[1], P - p0)))
+    wall.prepare(sim, ("v", "p", "rho", "c"))
+    parts = bud.body_parts(sim, wall, 1e-3, 0.1)
+    before = {k: sim.fields[k].copy() for k in sim.fields}
+    row = func.sample(sim, parts)
+    for k, v in before.items():
+        assert np.array_equal(sim.fields[k], v), k
+    G = np.array(row[5:7])
+    assert np.allclose(row[1:3], P * G, rtol=1e-9, atol=1e-12), (row[1:3], P * G)
+    assert np.allclose(row[3:5], 0.0, atol=1e-14)
+    assert np.allclose(row[7:], [*bud._coef(parts[0]), *bud._coef(parts[1]), *bud._coef(parts[2])])
+    assert len(open(tmp_path / "f.log").read().splitlines()) == 2
