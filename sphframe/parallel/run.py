@@ -24,6 +24,11 @@ def _refuse_unsupported(sim) -> None:
         raise ScenarioError(f"the term(s) {names} run on the host after every step (a global operation such as "
                             f"the thermostat's mean temperature) and are not supported on several MPI ranks yet; "
                             f"run this scenario without mpiexec, or remove them from 'terms'", path="terms")
+    for k, b in enumerate(sim.boundaries):
+        if getattr(getattr(b, "params", None), "velocity", None) == "mirror":
+            raise ScenarioError(f"'velocity: mirror' of {b.name} group '{b.params.group}' runs on one process only "
+                                "(its fit takes the neighbour list of a fluid particle, which a ghost row lacks on an "
+                                "MPI rank); valid choices on several ranks: 'shepard'", path=f"boundaries[{k}].velocity")
 
 
 def _on_root(comm, fn):

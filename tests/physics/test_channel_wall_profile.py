@@ -2,7 +2,8 @@
 prescribes plane Poiseuille flow, the exact steady state of the whole channel, so the time-mean profile
 downstream of the inlet must stay that parabola, with its no-slip planes on the walls.  Measured at H/41 (this
 test, slow marker: ~2.5 min a run) and at H/61 (docs/engineering.md, "The approach flow", session 14): the
-no-slip planes within 0.01 dx of the walls, the fluid within 6 spacings of them within 0.7 % of the parabola,
+no-slip planes within 0.01 dx of the walls, the mean of the bins within 6 spacings of them within 0.7 % of the
+parabola (each bin within 2.1 %),
 with the walls' Shepard velocity (Adami et al. 2012) and with ``velocity: mirror`` alike.  The bins are compared
 with the parabola at their particles' own mean height: near a wall the particles stand in layers 0.02-0.2 dx
 nearer the wall than the bins' centres, which compared at the centres reads as a 5 % deficit that is not there.
@@ -39,3 +40,5 @@ def test_the_channel_keeps_the_inlet_parabola_to_the_walls(bench, velocity):
     assert abs(near) < 0.01, near                                                      # measured +0.0018, +0.0005
     exact = prof.exact(0)
     assert np.abs(u[inner] / exact[inner] - 1).max() < 0.01
+    near_bins = (prof.n[0] > 0) & ((y < 6 * dx) | (y > H - 6 * dx))
+    assert np.abs(u[near_bins] / exact[near_bins] - 1).max() < 0.04   # measured: the first bins +2.0 % / +1.0 %

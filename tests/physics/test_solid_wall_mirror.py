@@ -153,16 +153,37 @@ def test_mirror_fit_matches_a_naive_least_squares_fit(tmp_path):
 
 
 def test_mirror_on_mpi_ranks_is_refused_naming_the_yaml_path(tmp_path):
-    """The fit takes a fluid particle's neighbour list, which a ghost row lacks on an MPI rank: refused (exit 2),
-    naming the wall's YAML path and the valid choice."""
+    """The fit takes a fluid particle's neighbour list, which a ghost row lacks on an MPI rank: ``sphframe run`` on
+    several ranks refuses it before the first step (exit 2), naming the wall's YAML path and the valid choice."""
     from sphframe.errors import ScenarioError
+    from sphframe.parallel.run import _refuse_unsupported
     from sphframe.scenario.build import build_from_file
 
     p = tmp_path / "m.yaml"
     p.write_text(SCENE.format(velocity="mirror", condition="no_slip"))
-    sim = build_from_file(str(p))
-    sim.exchange = object()   # what a rank's simulation carries (sphframe.parallel.exchange.Exchange)
-    wall = [b for b in sim.boundaries if b.name == "solid_wall"][0]
     with pytest.raises(ScenarioError) as e:
-        wall._setup(sim)
+        _refuse_unsupported(build_from_file(str(p)))
     assert e.value.exit_code == 2 and e.value.path == "boundaries[0].velocity" and "'shepard'" in str(e.value)
+    p.write_text(SCENE.format(velocity="shepard", condition="no_slip"))
+    _refuse_unsupported(build_from_file(str(p)))   # the default runs on ranks
+
+
+def test_mirror_fit_does_not_depend_on_the_neighbour_lists_skin(tmp_path):
+    """Lists built 1.0, 1.15 and 1.3 times the support give the same fit to the last bit: entries beyond the
+    support (the Verlet skin's) are skipped, as in the Shepard sums (bitwise restarts rely on it)."""
+    from sphframe.builtin.boundaries.solid_wall import MIRROR_TOL, _solid_module_for
+    from sphframe.neighbours.cell_list import build_neighbour_list
+
+    sim, walls = _scene(tmp_path, "mirror")
+    f, k = sim.fields, sim.kernel
+    inv_h, cw, _ = k.constants(sim.dim)
+    for w in walls:
+        xm = _mirror_points(sim, w)
+        outs = []
+        for grow in (1.0, 1.15, 1.3):
+            start, idx = build_neighbour_list(f["x"], float(k.support) * grow, sim._lo, sim._hi, sim.periodic_mask)
+            outs.append(_solid_module_for(type(k)).solid_mirror(
+                f["x"], sim.box, sim.periodic_mask, start, idx, w.offset, w.offset + w.count, w._solid, f["v"], xm,
+                inv_h, cw, float(k.q_max), MIRROR_TOL))
+        for out, ok in outs[1:]:
+            assert np.array_equal(ok, outs[0][1]) and np.array_equal(out, outs[0][0]), w.params.group

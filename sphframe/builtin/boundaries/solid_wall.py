@@ -86,6 +86,8 @@ def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_m
             j = idx[k]
             if solid[j]:
                 continue
+            if _sep(x, j, x[w], box, pmask, e) >= sup2:
+                continue  # beyond the support (a list entry of the skin): the host must not depend on the skin
             r2 = _sep(x, j, xm[a], box, pmask, e)
             if r2 < best:
                 best = r2
@@ -96,8 +98,8 @@ def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_m
         R[:, :] = 0.0
         for kk in range(start[host], start[host + 1] + 1):
             j = host if kk == start[host + 1] else idx[kk]
-            if solid[j]:
-                continue
+            if solid[j] or (j != host and _sep(x, j, x[host], box, pmask, e) >= sup2):
+                continue  # a wall particle, or a skin entry of the host's list
             q = math.sqrt(_sep(x, j, xm[a], box, pmask, e)) * inv_h
             if q >= q_max:
                 continue
@@ -113,20 +115,13 @@ def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_m
         S = M[0, 0]
         if S <= 0.0:
             continue
-        # singular (or nearly): the centred second moments' determinant against (tol h^2)^dim
-        det = 1.0
-        if dim == 2:
-            c00 = M[1, 1] / S - (M[0, 1] / S) ** 2
-            c11 = M[2, 2] / S - (M[0, 2] / S) ** 2
-            c01 = M[1, 2] / S - M[0, 1] * M[0, 2] / S ** 2
-            det = c00 * c11 - c01 * c01
-        else:
-            C = np.empty((dim, dim))
-            for d in range(dim):
-                for b in range(dim):
-                    C[d, b] = M[d + 1, b + 1] / S - M[0, d + 1] * M[0, b + 1] / S ** 2
-            det = np.linalg.det(C)
-        if det <= (tol / (inv_h * inv_h)) ** dim:
+        # singular (or nearly): the smallest eigenvalue of the centred second moments against tol h^2 (a
+        # stencil whose spread across some direction is under sqrt(tol) h: a thin film, a nearly collinear set)
+        C = np.empty((dim, dim))
+        for d in range(dim):
+            for b in range(dim):
+                C[d, b] = M[d + 1, b + 1] / S - M[0, d + 1] * M[0, b + 1] / S ** 2
+        if np.linalg.eigvalsh(C)[0] <= tol / (inv_h * inv_h):
             continue
         c = np.linalg.solve(M, R)
         for d in range(dim):
@@ -135,9 +130,9 @@ def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_m
     return out, ok
 """
 _sums_cache: dict = {}
-#: ``velocity: mirror`` falls back to the Shepard mean where the fit's centred second moments have a
-#: determinant below (MIRROR_TOL h^2)^dim (fewer than dim + 1 neighbours in general position)
-MIRROR_TOL = 1e-3
+#: ``velocity: mirror`` falls back to the Shepard mean where the fit's centred second moments have an
+#: eigenvalue below MIRROR_TOL h^2 (the stencil spreads less than 0.22 h across some direction)
+MIRROR_TOL = 0.05
 
 
 def _solid_module_for(kernel_cls):
@@ -305,7 +300,8 @@ class SolidWall(Boundary):
     flows measured so far the two give the same result: the cylinder channel's approach flow keeps its
     no-slip planes within 0.01 spacings of the walls with either, and circular Couette's torque moves by
     0.2 % (docs/engineering.md, "The approach flow", session 14).  Where no fluid particle lies within the
-    support of :math:`x_w` or the fit is singular, the Shepard mean is used.  One process only (refused on
+    support of :math:`x_w`, the fit's stencil spreads less than :math:`0.22 h` across some direction
+    (``MIRROR_TOL``: a thin film) or the particle's normal is that of a buried face, the Shepard mean is used.  One process only (refused on
     MPI ranks, exit 2).
 
     Motion (``motion``): the wall's particles are advanced by the scene's integrator like fluid
@@ -484,13 +480,6 @@ class SolidWall(Boundary):
         k = next((k for k, b in enumerate(sim.boundaries) if b is self), None)
         self._where = (f"boundaries[{k}].region" if k is not None else "region") + \
             f" ('{self.name}', group '{self.params.group}')"
-        if self.params.velocity == "mirror" and sim.exchange is not None:
-            from ...errors import ScenarioError
-
-            raise ScenarioError(f"'velocity: mirror' of solid_wall group '{self.params.group}' runs on one process "
-                                "only (its fit takes the neighbour list of a fluid particle, which a ghost row lacks "
-                                "on an MPI rank); valid choices here: 'shepard'",
-                                path=f"boundaries[{k}].velocity" if k is not None else "velocity")
         evolved = {name for name, _ in sim.evolved}
         self._state0 = {k: sim.fields[k][self.offset:self.offset + self.count].copy()
                         for k in ("rho",) if k in evolved}
@@ -594,7 +583,8 @@ class SolidWall(Boundary):
             vm, ok = _solid_module_for(type(sim.kernel)).solid_mirror(
                 f["x"], sim.box, sim.periodic_mask, start, idx, w0, w1, self._solid, f["v"], xm, inv_h, cw,
                 float(sim.kernel.q_max), MIRROR_TOL)
-            vf = np.where(ok[:, None], vm, vf)   # no host or a singular fit: the Shepard mean
+            ok &= ~self._buried  # a buried face's depth is not the distance along its exposed normal
+            vf = np.where(ok[:, None], vm, vf)   # no host, a singular fit or a buried face: the Shepard mean
         if self.params.condition == "no_slip":
             vt = 2.0 * vw - vf
         else:
