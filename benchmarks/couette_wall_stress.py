@@ -115,6 +115,8 @@ def main(argv=None):
     ap.add_argument("--end", type=float, default=3.0)
     ap.add_argument("--from", dest="lo", type=float, default=2.0)
     ap.add_argument("--every", type=int, default=5)
+    ap.add_argument("--exact-field", action="store_true",
+                    help="also the inner wall's torque sum on the exact profile put on the run's particles")
     a = ap.parse_args(argv)
     spec = importlib.util.spec_from_file_location("budget", ROOT / "benchmarks" / "cylinder_channel_2d_budget.py")
     bud = importlib.util.module_from_spec(spec)
@@ -136,11 +138,32 @@ def main(argv=None):
         x = s.fields["x"][w.offset:w.offset + w.count]
         return (x[:, 0, None] * each[:, :, 1] - x[:, 1, None] * each[:, :, 0]).sum(0)     # (pressure, viscous)
 
+    exact_sum = []
+
+    def on_exact_field(s):
+        """The inner wall's torque sum with the fluid given the exact u_theta at its particles (the wall
+        extrapolating from it as in the run); every velocity put back after."""
+        f, fl, sl = s.fields, wall._fluid_rows, slice(wall.offset, wall.offset + wall.count)
+        keep, vtrue = (f["v"][fl].copy(), f["v"][sl].copy()), wall._v_true
+        x = f["x"][fl]
+        r = np.hypot(x[:, 0], x[:, 1])
+        A = a.omega * a.r2**2 / (a.r2**2 - a.r1**2)
+        B = -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
+        ut = A * r + B / r
+        f["v"][fl] = np.column_stack([-ut * x[:, 1] / r, ut * x[:, 0] / r])
+        wall.prepare(s, ("v",))
+        t = torque(s, wall)[1]
+        f["v"][fl], f["v"][sl] = keep
+        wall._v_true = vtrue
+        return t
+
     def hooked(s):
         if rec.get("want"):
             series.append((s.time, *torque(s, wall)))
             if s.time >= a.lo:
                 prof.append(azimuthal_profile(s, wall, a))
+                if a.exact_field:
+                    exact_sum.append(on_exact_field(s))
             rec["want"] = False
         orig(s)
 
@@ -161,6 +184,10 @@ def main(argv=None):
     Af, Bf = np.mean([c for _, _, c in prof], axis=0)
     r1e, r2e = effective_radii(Af, Bf, a.omega)
     print(f"the fluid's torque from its own profile A r + B / r, -4 pi mu B: {Tf:.6g} ({Tf / exact_torque(a) - 1:+.4%})")
+    if exact_sum:
+        Te = float(np.mean(exact_sum))
+        print(f"the wall's torque sum on the exact profile at the run's particles: {Te:.6g} "
+              f"({Te / exact_torque(a) - 1:+.4%}; {len(exact_sum)} samples)")
     print(f"the no-slip radii that profile sees: R1 {r1e:.6f} ({(r1e - a.r1) / a.dx:+.3f} dx), "
           f"R2 {r2e:.6f} ({(r2e - a.r2) / a.dx:+.3f} dx)")
     print("u_theta - exact by radial bin, in units of omega R2: " + " ".join(f"{b:+.4f}" for b in bins))
