@@ -115,7 +115,7 @@ def main(argv=None):
 def run_profile(doc, sets, end, lo, every, slabs, log=None):
     """Build the scenario ``doc`` (a dict) with the overrides ``sets``, run it to ``end`` and accumulate, every
     ``every`` steps from ``lo`` on, the fluid domain's profile in ``slabs``; returns (profile, H, dx)."""
-    from sphframe.analysis.forces import open_boundary
+    from sphframe.analysis.forces import open_boundary, solid_walls
     from sphframe.scenario.build import build_from_file
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -124,10 +124,7 @@ def run_profile(doc, sets, end, lo, every, slabs, log=None):
         sim = build_from_file(str(path), list(sets))
     ob = open_boundary(sim)
     H = sim.bounds[1][1] - sim.bounds[1][0]
-    dx = float(sim.kernel.h)  # h = dx in these scenes
-    for s in sets:
-        if s.startswith("particles.0.initial_condition.spacing="):
-            dx = float(s.split("=", 1)[1])
+    dx = float(next(iter(solid_walls(sim).values()))._dp)  # the walls' (the fill's) spacing
     prof = Profile(slabs, 0.0, H, dx)
     log = log or (lambda msg: print(msg, flush=True))
     sim.initialise()

@@ -79,14 +79,18 @@ def azimuthal_profile(sim, wall, a, nbins=5):
     x, v = sim.fields["x"][fl], sim.fields["v"][fl]
     r = np.hypot(x[:, 0], x[:, 1])
     ut = (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]) / r
-    A = a.omega * a.r2**2 / (a.r2**2 - a.r1**2)
-    B = -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
+    A, B = exact_profile(a)
     k = np.clip(((r - a.r1) / (a.r2 - a.r1) * nbins).astype(int), 0, nbins - 1)
     d = ut - (A * r + B / r)
     inner = (r > a.r1 + 2 * a.dx) & (r < a.r2 - 2 * a.dx)
     coef = np.linalg.lstsq(np.column_stack([r[inner], 1 / r[inner]]), ut[inner], rcond=None)[0]
     bins = np.array([d[k == b].mean() for b in range(nbins)]) / (a.omega * a.r2)
     return bins, -4 * np.pi * a.nu * coef[1], coef
+
+
+def exact_profile(a):
+    """A, B of the exact u_theta = A r + B / r (Landau & Lifshitz sec. 18)."""
+    return (a.omega * a.r2**2 / (a.r2**2 - a.r1**2), -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2))
 
 
 def effective_radii(A, B, omega):
@@ -96,7 +100,7 @@ def effective_radii(A, B, omega):
 
 
 def exact_torque(a) -> float:
-    return 4 * np.pi * a.nu * a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
+    return -4 * np.pi * a.nu * exact_profile(a)[1]
 
 
 def main(argv=None):
@@ -147,8 +151,7 @@ def main(argv=None):
         keep, vtrue = (f["v"][fl].copy(), f["v"][sl].copy()), wall._v_true
         x = f["x"][fl]
         r = np.hypot(x[:, 0], x[:, 1])
-        A = a.omega * a.r2**2 / (a.r2**2 - a.r1**2)
-        B = -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2)
+        A, B = exact_profile(a)
         ut = A * r + B / r
         f["v"][fl] = np.column_stack([-ut * x[:, 1] / r, ut * x[:, 0] / r])
         wall.prepare(s, ("v",))
@@ -196,7 +199,8 @@ def main(argv=None):
           f"t in [{s[w, 0][0]:.2f}, {s[w, 0][-1]:.2f}]: viscous {tv:.6g} ({tv / T - 1:+.4%} of the exact {T:.6g}), "
           f"pressure {tp:.3g} ({tp / T:+.4%}), sum {tv + tp:.6g} ({(tv + tp) / T - 1:+.4%}); "
           f"viscous sd {s[w, 2].std() / T:.4%}", flush=True)
-    return dict(viscous=tv, pressure=tp, exact=T, fluid=Tf, bins=bins, n=sim.n, steps=sim.step, radii=(r1e, r2e))
+    return dict(viscous=tv, pressure=tp, exact=T, fluid=Tf, bins=bins, n=sim.n, steps=sim.step, radii=(r1e, r2e),
+                on_exact=float(np.mean(exact_sum)) if exact_sum else None)
 
 
 if __name__ == "__main__":

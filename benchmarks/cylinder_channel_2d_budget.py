@@ -42,6 +42,7 @@ distance from the surface (in dx), their mean rho and p; the wall rings' mean p 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 import numpy as np
@@ -297,7 +298,7 @@ def main():
         spec = importlib.util.spec_from_file_location("ffunc", ROOT / "benchmarks" / "cylinder_channel_2d_force_functional.py")
         ffunc = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(ffunc)
-        func = ffunc.Functional(sim, wall, nu, eta, a.functional)
+        func = ffunc.Functional(sim, wall, nu, eta, a.functional, bud=sys.modules[__name__])
 
     def hooked(s):
         if rec.get("want"):

@@ -173,26 +173,19 @@ def solve(args):
     res.update(n_u=nu_dofs, n_p=np_dofs, newton=it + 1, solve_s=round(t_solve, 1))
     if args.profile:
         _profile(args, m, u, p, th, Fp, Fv)
-    if getattr(args, "points", None) is not None:
-        res["values"] = values_at(m, u, p, args.points)
     if getattr(args, "keep", False):
         res["evaluator"] = evaluator(m, u, p)
     return res
 
 
 def evaluator(m, u, p):
-    """A function of points (shape (2, n), in the fluid) returning the solution's u (2, n) and p (n,) there."""
+    """A function of points (shape (2, n), in the fluid) returning the solution's u (2, n) and p (n,) there, on
+    the straight-sided mesh with the same P2 / P1 dofs (as :func:`_profile`)."""
     from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, MeshTri
 
     lin = MeshTri(m.p, m.t)
     bl, bpl = Basis(lin, ElementVector(ElementTriP2())), Basis(lin, ElementTriP1())
     return lambda pts: ((bl.probes(pts) @ u).reshape(2, -1), bpl.probes(pts) @ p)
-
-
-def values_at(m, u, p, pts):
-    """u (shape (2, n)) and p (n,) of the solution at the points ``pts`` (shape (2, n)), on the straight-sided
-    mesh with the same P2 / P1 dofs (as :func:`_profile`); the points must lie in the fluid."""
-    return evaluator(m, u, p)(pts)
 
 
 def surface_forces(m, eu, ep, u, p, cyl_facets, args, U, D):

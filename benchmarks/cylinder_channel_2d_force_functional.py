@@ -94,7 +94,7 @@ def main(argv=None):
     from sphframe.analysis.forces import solid_walls
     from sphframe.scenario.build import build_from_file
 
-    bud, fem = _load("cylinder_channel_2d_budget"), _load("cylinder_channel_2d_fem")
+    bud = _load("cylinder_channel_2d_budget")
     sim = build_from_file(str(ROOT / "scenarios" / "cylinder_channel_2d.yaml"), a.set)
     sim.initialise()
     if a.state:
@@ -103,24 +103,12 @@ def main(argv=None):
             raise SystemExit(f"{a.state}: {st['x'].shape[0]} particles, the scene {sim.n}: build it as the state's run")
         sim.fields["x"][:] = st["x"]
     wall = solid_walls(sim)[a.group]
-    reg = wall.params.region
-    c, R = np.asarray(reg.center, float), float(reg.radius)
-    dx = float(sim.kernel.h)
-    f = sim.fields
-    fl = wall._fluid_rows
-    rows = fl[np.linalg.norm(f["x"][fl] - c[None, :], axis=1) < R + 4 * dx]
-    args = types.SimpleNamespace(h=a.h, hfar=a.hfar, order=2, radius=R, cx=float(c[0]), yc=float(c[1]), height=0.41,
-                                 nu=1e-3, um=0.3, profile=None, dx=dx, points=f["x"][rows].T.copy())
-    res = fem.solve(args)
-    u, p = res.pop("values")
-    f["v"][rows] = u.T
-    f["p"][rows] = p + a.p0
-    f["rho"][rows] = sim.eos.rho_of(f["p"][rows])
-    wall.prepare(sim, ("v", "p", "rho", "c"))
     nu = next(t for t in sim.terms if t.name == "morris_viscosity")
-    Fp, Fv, G, pm = bud.body_parts(sim, wall, float(nu.params.nu), float(nu.params.eta))
+    func = Functional(sim, wall, float(nu.params.nu), float(nu.params.eta), None, p0=a.p0, h=a.h, hfar=a.hfar, bud=bud)
+    Fp, Fv, G, pm, nrows = func.on_fem(sim)
+    res, R, dx = func.res, func.R, float(sim.kernel.h)
     cp, cv, cg = bud._coef(Fp), bud._coef(Fv), bud._coef(G)
-    print(f"spacing {dx:.6g} (D/{2 * R / dx:.1f}), {len(rows)} fluid particles given the FEM field, "
+    print(f"spacing {dx:.6g} (D/{2 * R / dx:.1f}), {nrows} fluid particles given the FEM field, "
           f"{wall.count} wall particles; FEM h {a.h} ({res['n_u']} u dofs)")
     print(f"FEM surface integrals: cDp {res['cDp']:.5f} cDv {res['cDv']:.5f} cLp {res['cLp']:.6f} "
           f"cLv {res['cLv']:.6f} (residual cD {res['cD']:.5f} cL {res['cL']:.6f})")
@@ -141,7 +129,7 @@ class Functional:
 
     COLS = ("t", "cDp_f", "cLp_f", "cDv_f", "cLv_f", "Gx_f", "Gy_f", "cDp", "cLp", "cDv", "cLv", "Gx", "Gy")
 
-    def __init__(self, sim, wall, nu, eta, log, period=0.05, p0=0.1, h=0.0025, hfar=0.025, evaluate=None):
+    def __init__(self, sim, wall, nu, eta, log, period=0.05, p0=0.1, h=0.0025, hfar=0.025, evaluate=None, bud=None):
         reg = wall.params.region
         self.c, self.R = np.asarray(reg.center, float), float(reg.radius)
         if evaluate is None:  # the FEM solution (``evaluate``: any u, p of points (2, n), for the tests)
@@ -153,17 +141,18 @@ class Functional:
         else:
             self.res = dict.fromkeys(("cDp", "cLp", "cDv", "cLv"), float("nan"))
         self.eval = evaluate
-        self.bud = _load("cylinder_channel_2d_budget")
+        self.bud = bud if bud is not None else _load("cylinder_channel_2d_budget")  # body_parts, _coef
         self.wall, self.nu, self.eta, self.log, self.period, self.p0 = wall, nu, eta, log, period, p0
         self.last = -np.inf
-        with open(log, "w") as fh:
-            fh.write("# " + ",".join(self.COLS) + f"  (FEM: cDp {self.res['cDp']:.6f} cLp {self.res['cLp']:.6f} "
-                     f"cDv {self.res['cDv']:.6f} cLv {self.res['cLv']:.6f})\n")
+        if log is not None:
+            with open(log, "w") as fh:
+                fh.write("# " + ",".join(self.COLS) + f"  (FEM: cDp {self.res['cDp']:.6f} cLp {self.res['cLp']:.6f} "
+                         f"cDv {self.res['cDv']:.6f} cLv {self.res['cLv']:.6f})\n")
 
-    def sample(self, sim, parts):
-        if sim.time < self.last + self.period * (1 - 1e-9):
-            return
-        self.last = sim.time
+    def on_fem(self, sim):
+        """The wall's force sums with the FEM field on the fluid rows within R + 4 dx of the body (the wall
+        extrapolating from it); every field put back after.  Returns Fp, Fv, G, the mean p around the body and
+        the number of rows given the field."""
         f, w = sim.fields, self.wall
         fl = w._fluid_rows
         rows = fl[np.linalg.norm(f["x"][fl] - self.c[None, :], axis=1) < self.R + 4 * float(sim.kernel.h)]
@@ -174,16 +163,23 @@ class Functional:
         f["v"][rows], f["p"][rows] = u.T, p + self.p0
         f["rho"][rows] = sim.eos.rho_of(f["p"][rows])
         w.prepare(sim, ("v", "p", "rho", "c"))
-        Fp, Fv, G, _ = self.bud.body_parts(sim, w, self.nu, self.eta)
+        Fp, Fv, G, pm = self.bud.body_parts(sim, w, self.nu, self.eta)
         for k, (a, b) in keep.items():
             f[k][rows], f[k][sl] = a, b
         w._v_true = vtrue
+        return Fp, Fv, G, pm, len(rows)
+
+    def sample(self, sim, parts):
+        """One row (every ``period``): the sums on the FEM field beside the run's own ``parts`` (Fp, Fv, G)."""
+        if sim.time < self.last + self.period * (1 - 1e-9):
+            return
+        self.last = sim.time
+        Fp, Fv, G, _, _ = self.on_fem(sim)
         c = self.bud._coef
         row = [sim.time, *c(Fp), *c(Fv), *c(G), *c(parts[0]), *c(parts[1]), *c(parts[2])]
         with open(self.log, "a") as fh:
             fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
         return row
-
 
 if __name__ == "__main__":
     main()

@@ -4,7 +4,8 @@ Turek cylinder's) against the exact circular Couette torque T = 4 pi mu omega R1
 
 Measured (session 13, particle shifting 0.4, t in [2, 3]): torque error -8.9 % at dx = R1/5, -4.3 % at R1/10,
 -3.4 % at R1/15, -2.5 % at R1/20 (first-order convergence from below); the fluid's own profile A r + B / r
-carries +3.3 % at R1/5, +1.3 % to +1.5 % finer."""
+carries +3.3 % at R1/5, +1.3 % to +1.5 % finer.  Session 14: the wall's sum on the exact profile put on the run's
+particles (``--exact-field``) is -20.6 %, -11.3 %, -5.7 % at R1/5, R1/10, R1/20 (first order)."""
 from __future__ import annotations
 
 import numpy as np
@@ -25,8 +26,12 @@ def test_the_wall_torque_of_a_coarse_couette_flow(bench):
     """dx = R1/5 (746 particles, ~2 300 steps): the wall's torque within 12 % (measured -8.9 %), the fluid's own
     profile within 5 % (+3.3 %), u_theta within 6 % of omega R2 in every bin (+1.9 % to +4.7 %, the largest next to
     the turning outer wall, a lattice staircase)."""
-    r = bench("couette_wall_stress").main(["--dx", "0.1", "--shifting", "0.4"])
+    r = bench("couette_wall_stress").main(["--dx", "0.1", "--shifting", "0.4", "--exact-field"])
     assert abs(r["viscous"] / r["exact"] - 1) < 0.12
+    # the same wall sum on the exact profile at the run's particles: -20.6 % measured (the sum's own error; the
+    # run's flow reads the other way, so the run's torque is nearer the exact one)
+    assert -0.28 < r["on_exact"] / r["exact"] - 1 < -0.13, r["on_exact"] / r["exact"]
+    assert r["on_exact"] < r["viscous"]
     assert abs(r["pressure"]) < 0.01 * r["exact"]
     assert abs(r["fluid"] / r["exact"] - 1) < 0.05
     assert np.abs(r["bins"]).max() < 0.06
@@ -36,9 +41,12 @@ def test_the_wall_torque_of_a_coarse_couette_flow(bench):
 def test_the_wall_torque_converges_with_dx(bench):
     """dx = R1/10 and R1/20: the error shrinks (measured -4.3 %, -2.5 %) and is below 6 % and 3.5 %."""
     couette = bench("couette_wall_stress")
-    e10 = couette.main(["--dx", "0.05", "--shifting", "0.4"])
-    e20 = couette.main(["--dx", "0.025", "--shifting", "0.4"])
+    e10 = couette.main(["--dx", "0.05", "--shifting", "0.4", "--exact-field"])
+    e20 = couette.main(["--dx", "0.025", "--shifting", "0.4", "--exact-field"])
     err10 = e10["viscous"] / e10["exact"] - 1
     err20 = e20["viscous"] / e20["exact"] - 1
     assert abs(err10) < 0.06 and abs(err20) < 0.035
     assert abs(err20) < abs(err10)
+    # the wall sum on the exact profile converges at first order (measured -11.3 %, -5.7 %)
+    s10, s20 = e10["on_exact"] / e10["exact"] - 1, e20["on_exact"] / e20["exact"] - 1
+    assert s10 < 0 and s20 < 0 and 1.5 < s10 / s20 < 2.6, (s10, s20)

@@ -77,6 +77,7 @@ def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_m
     e = np.empty(dim)
     M = np.empty((dim + 1, dim + 1))
     R = np.empty((dim + 1, dim))
+    C = np.empty((dim, dim))
     sup2 = (q_max / inv_h) ** 2
     for a in range(n):
         w = w0 + a
@@ -117,7 +118,6 @@ def solid_mirror(x, box, pmask, start, idx, w0, w1, solid, v, xm, inv_h, cw, q_m
             continue
         # singular (or nearly): the smallest eigenvalue of the centred second moments against tol h^2 (a
         # stencil whose spread across some direction is under sqrt(tol) h: a thin film, a nearly collinear set)
-        C = np.empty((dim, dim))
         for d in range(dim):
             for b in range(dim):
                 C[d, b] = M[d + 1, b + 1] / S - M[0, d + 1] * M[0, b + 1] / S ** 2
@@ -301,8 +301,8 @@ class SolidWall(Boundary):
     no-slip planes within 0.01 spacings of the walls with either, and circular Couette's torque moves by
     0.2 % (docs/engineering.md, "The approach flow", session 14).  Where no fluid particle lies within the
     support of :math:`x_w`, the fit's stencil spreads less than :math:`0.22 h` across some direction
-    (``MIRROR_TOL``: a thin film) or the particle's normal is that of a buried face, the Shepard mean is used.  One process only (refused on
-    MPI ranks, exit 2).
+    (``MIRROR_TOL``: a thin film) or the particle's normal is that of a buried face, the Shepard mean is used.
+    One process only (refused on MPI ranks, exit 2).
 
     Motion (``motion``): the wall's particles are advanced by the scene's integrator like fluid
     particles, with the exact rigid-body acceleration of the prescribed motion in place of the pair
