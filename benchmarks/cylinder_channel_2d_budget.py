@@ -57,22 +57,19 @@ def _coef(F):
     return 2.0 * np.asarray(F) / (RHO0 * U0**2 * D0)
 
 
-def body_parts(sim, wall, nu, eta=0.1, per_particle=False):
-    """Pressure part, viscous part and the uniform-pressure sum G of the force on ``wall``'s particles
-    from the fluid, recomputed from the fields as the pair loop saw them (naive double sum); with
-    ``per_particle`` also each wall particle's pressure and viscous force, shape (n_wall, 2, 2)."""
+def wall_pairs(sim, wall, nu, eta=0.1):
+    """Each of ``wall``'s particles with its fluid neighbours, as the pair loop saw them: yields the wall
+    particle's index into the wall, the neighbours' rows, x_w - x_f, the pairs' pressure forces and viscous
+    forces on the wall particle (rows of shape (n, 2)), the uniform-pressure pair sums and the kernel values."""
     from scipy.spatial import cKDTree
 
     f = sim.fields
     w0, w1 = wall.offset, wall.offset + wall.count
     fl = np.nonzero(~wall._solid)[0]
     k, h = sim.kernel, sim.kernel.h
-    sup = float(k.support)
     tree = cKDTree(f["x"][fl])
     xw = f["x"][w0:w1]
-    Fp, Fv, G, sw, swp = np.zeros(2), np.zeros(2), np.zeros(2), 0.0, 0.0
-    each = np.zeros((w1 - w0, 2, 2)) if per_particle else None
-    for a, nb in enumerate(tree.query_ball_point(xw, sup)):
+    for a, nb in enumerate(tree.query_ball_point(xw, float(k.support))):
         if not nb:
             continue
         j = fl[np.asarray(nb)]
@@ -84,17 +81,29 @@ def body_parts(sim, wall, nu, eta=0.1, per_particle=False):
         dwr = np.asarray(k.dwdr(r, sim.dim), float) / r
         mi, mj, ri, rj = f["m"][i], f["m"][j], f["rho"][i], f["rho"][j]
         P = f["p"][i] / ri**2 + f["p"][j] / rj**2
-        fp = np.sum((-mi * mj * P * dwr)[:, None] * dx, axis=0)
-        G += np.sum((-mi * mj * (1.0 / ri**2 + 1.0 / rj**2) * dwr)[:, None] * dx, axis=0)
+        fp = (-mi * mj * P * dwr)[:, None] * dx
+        g = (-mi * mj * (1.0 / ri**2 + 1.0 / rj**2) * dwr)[:, None] * dx
         fv = mi * mj * nu * (ri + rj) / (ri * rj) * r * r * dwr / (r * r + (eta * h) ** 2)
-        fv = np.sum(fv[:, None] * (f["v"][i][None, :] - f["v"][j]), axis=0)
+        fv = fv[:, None] * (f["v"][i][None, :] - f["v"][j])
+        yield a, j, dx, fp, fv, g, np.asarray(k.w(r, sim.dim), float)
+
+
+def body_parts(sim, wall, nu, eta=0.1, per_particle=False):
+    """Pressure part, viscous part and the uniform-pressure sum G of the force on ``wall``'s particles
+    from the fluid, recomputed from the fields as the pair loop saw them (naive double sum, :func:`wall_pairs`);
+    with ``per_particle`` also each wall particle's pressure and viscous force, shape (n_wall, 2, 2)."""
+    p = sim.fields["p"]
+    Fp, Fv, G, sw, swp = np.zeros(2), np.zeros(2), np.zeros(2), 0.0, 0.0
+    each = np.zeros((wall.count, 2, 2)) if per_particle else None
+    for a, j, _, fp, fv, g, W in wall_pairs(sim, wall, nu, eta):
+        fp, fv = fp.sum(0), fv.sum(0)
         Fp += fp
         Fv += fv
+        G += g.sum(0)
         if per_particle:
             each[a, 0], each[a, 1] = fp, fv
-        W = np.asarray(k.w(r, sim.dim), float)
         sw += W.sum()
-        swp += np.sum(W * f["p"][j])
+        swp += np.sum(W * p[j])
     if per_particle:
         return Fp, Fv, G, swp / max(sw, 1e-300), each
     return Fp, Fv, G, swp / max(sw, 1e-300)
@@ -259,10 +268,12 @@ def main():
                          "force, of the fluid's p and u on circles R + (1, 2, 3) dx around the body and of the "
                          "momentum balance on them; write them to this .npz (cylinder_channel_2d_profile.py reads it)")
     ap.add_argument("--functional", default=None,
-                    help="from --from on, every 0.05 s: the same force sums on the finite-element solution "
+                    help="from --from on, every --functional-period (0.05 s): the same force sums on the finite-element solution "
                          "(cylinder_channel_2d_fem.py, extra reference) put on this sample's particles near the "
                          "body, beside the run's own; one row per sample to this file "
                          "(cylinder_channel_2d_force_functional.py: what the force sum makes of the exact flow)")
+    ap.add_argument("--functional-period", dest="functional_period", type=float, default=0.05,
+                    help="simulated time between two --functional samples (at most one per --every steps)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
     a = ap.parse_args()
     if a.summary:
@@ -298,7 +309,8 @@ def main():
         spec = importlib.util.spec_from_file_location("ffunc", ROOT / "benchmarks" / "cylinder_channel_2d_force_functional.py")
         ffunc = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(ffunc)
-        func = ffunc.Functional(sim, wall, nu, eta, a.functional, bud=sys.modules[__name__])
+        func = ffunc.Functional(sim, wall, nu, eta, a.functional, period=a.functional_period,
+                                bud=sys.modules[__name__])
 
     def hooked(s):
         if rec.get("want"):

@@ -52,7 +52,7 @@ def summary(path, mirror=None, lo=3.0, hi=None):
         d = np.loadtxt(pth, delimiter=",", comments="#")
         d = d[(d[:, 0] >= lo) & (d[:, 0] <= (hi if hi is not None else np.inf))]
         t = d[:, 0]
-        col = {name: d[:, i] for i, name in enumerate(Functional.COLS)}
+        col = {name: d[:, i] for i, name in enumerate(Functional.COLS[:d.shape[1]])}
         out = {"cD_f": col["cDp_f"] + col["cDv_f"], "cL_f": sign * (col["cLp_f"] + col["cLv_f"]),
                "cD": col["cDp"] + col["cDv"], "cL": sign * (col["cLp"] + col["cLv"]),
                "cLp_f": sign * col["cLp_f"], "cLp": sign * col["cLp"], "cLv_f": sign * col["cLv_f"],
@@ -60,6 +60,13 @@ def summary(path, mirror=None, lo=3.0, hi=None):
                "cDp": col["cDp"], "Gy_f": sign * col["Gy_f"]}
         out["dL"] = out["cL"] - out["cL_f"]
         out["dD"] = out["cD"] - out["cD_f"]
+        if "pm_f" in col:  # the sum on the FEM field less its response to the pressure level around the body
+            out["cDp_fg"] = col["cDp_f"] - col["pm_f"] * col["Gx_f"]
+            out["cLp_fg"] = sign * (col["cLp_f"] - col["pm_f"] * col["Gy_f"])
+            out["cL_fg"] = out["cLp_fg"] + out["cLv_f"]
+            out["cD_fg"] = out["cDp_fg"] + out["cDv_f"]
+            out["dL_g"] = out["cL"] - out["cL_fg"]
+            out["dD_g"] = out["cD"] - out["cD_fg"]
         return t, out
     runs = [load(path, 1.0)] + ([load(mirror, -1.0)] if mirror else [])
     table = {}
@@ -127,7 +134,7 @@ class Functional:
     FEM's u, p (+ ``p0``) and rho(p), the wall extrapolates from them, the sums are taken, and every field is put
     back as it was; each row of ``LOG``: t, then the FEM-field cDp cLp cDv cLv Gx Gy, then the run's own."""
 
-    COLS = ("t", "cDp_f", "cLp_f", "cDv_f", "cLv_f", "Gx_f", "Gy_f", "cDp", "cLp", "cDv", "cLv", "Gx", "Gy")
+    COLS = ("t", "cDp_f", "cLp_f", "cDv_f", "cLv_f", "Gx_f", "Gy_f", "cDp", "cLp", "cDv", "cLv", "Gx", "Gy", "pm_f", "pm")
 
     def __init__(self, sim, wall, nu, eta, log, period=0.05, p0=0.1, h=0.0025, hfar=0.025, evaluate=None, bud=None):
         reg = wall.params.region
@@ -174,9 +181,9 @@ class Functional:
         if sim.time < self.last + self.period * (1 - 1e-9):
             return
         self.last = sim.time
-        Fp, Fv, G, _, _ = self.on_fem(sim)
+        Fp, Fv, G, pm, _ = self.on_fem(sim)
         c = self.bud._coef
-        row = [sim.time, *c(Fp), *c(Fv), *c(G), *c(parts[0]), *c(parts[1]), *c(parts[2])]
+        row = [sim.time, *c(Fp), *c(Fv), *c(G), *c(parts[0]), *c(parts[1]), *c(parts[2]), pm, parts[3]]
         with open(self.log, "a") as fh:
             fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
         return row

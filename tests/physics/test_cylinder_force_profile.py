@@ -133,7 +133,7 @@ def test_circle_momentum_balance_of_known_fields(bench):
 def test_force_functional_puts_every_field_back_and_reads_a_uniform_pressure_as_G(tmp_path, bench):
     """cylinder_channel_2d_force_functional.Functional (budget --functional): on fluid at rest with a uniform
     pressure P (u = 0, p = P - p0), the force sums on the wall are P G (G the uniform-pressure sum) and no viscous
-    force; and every field the sample touched is back, bit for bit, after it."""
+    force, the logged mean pressure around the body is P (so the gauged sum reads zero); and every field the sample touched is back, bit for bit, after it."""
     from sphframe.analysis.forces import solid_walls
     from sphframe.scenario.build import build_from_file
 
@@ -156,5 +156,9 @@ def test_force_functional_puts_every_field_back_and_reads_a_uniform_pressure_as_
     G = np.array(row[5:7])
     assert np.allclose(row[1:3], P * G, rtol=1e-9, atol=1e-12), (row[1:3], P * G)
     assert np.allclose(row[3:5], 0.0, atol=1e-14)
-    assert np.allclose(row[7:], [*bud._coef(parts[0]), *bud._coef(parts[1]), *bud._coef(parts[2])])
+    assert np.allclose(row[7:13], [*bud._coef(parts[0]), *bud._coef(parts[1]), *bud._coef(parts[2])])
+    assert row[14] == parts[3]
+    # the mean pressure around the body is P, so the gauged sum (p less that mean) reads no force
+    assert abs(row[13] - P) < 1e-12
+    assert np.allclose(np.array(row[1:3]) - row[13] * G, 0.0, atol=1e-12)
     assert len(open(tmp_path / "f.log").read().splitlines()) == 2
