@@ -88,6 +88,20 @@ def azimuthal_profile(sim, wall, a, nbins=5):
     return bins, -4 * np.pi * a.nu * coef[1], coef
 
 
+def pair_torques(pairs, xw):
+    """The torques about the origin of the fluid's pair forces on the wall (``wall_pairs`` of the budget
+    script; ``xw`` the wall particles' positions): the pressure part with the wall particle as the lever, then
+    the viscous part with three levers, the wall particle, the pair's midpoint and the fluid particle.  Morris
+    et al.'s viscous pair force lies along v_w - v_f, not along x_w - x_f, so a pair's torque depends on the
+    lever (the pair does not conserve angular momentum): the three differ by (x_f - x_w) x F / 2 per pair."""
+    out = np.zeros(4)
+    for a, _, d, fp, fv, _, _ in pairs:
+        for k, X in enumerate((xw[a][None, :], xw[a][None, :] - 0.5 * d, xw[a][None, :] - d)):
+            out[1 + k] += np.sum(X[:, 0] * fv[:, 1] - X[:, 1] * fv[:, 0])
+        out[0] += np.sum(xw[a][0] * fp[:, 1] - xw[a][1] * fp[:, 0])
+    return out
+
+
 def exact_profile(a):
     """A, B of the exact u_theta = A r + B / r (Landau & Lifshitz sec. 18)."""
     return (a.omega * a.r2**2 / (a.r2**2 - a.r1**2), -a.omega * a.r1**2 * a.r2**2 / (a.r2**2 - a.r1**2))
@@ -138,9 +152,7 @@ def main(argv=None):
     orig = wall.after_evaluate
 
     def torque(s, w):
-        each = bud.body_parts(s, w, a.nu, float(visc.params.eta), per_particle=True)[4]
-        x = s.fields["x"][w.offset:w.offset + w.count]
-        return (x[:, 0, None] * each[:, :, 1] - x[:, 1, None] * each[:, :, 0]).sum(0)     # (pressure, viscous)
+        return pair_torques(bud.wall_pairs(s, w, a.nu, float(visc.params.eta)), s.fields["x"][w.offset:w.offset + w.count])
 
     exact_sum = []
 
@@ -155,7 +167,7 @@ def main(argv=None):
         ut = A * r + B / r
         f["v"][fl] = np.column_stack([-ut * x[:, 1] / r, ut * x[:, 0] / r])
         wall.prepare(s, ("v",))
-        t = torque(s, wall)[1]
+        t = torque(s, wall)[1:]
         f["v"][fl], f["v"][sl] = keep
         wall._v_true = vtrue
         return t
@@ -187,10 +199,13 @@ def main(argv=None):
     Af, Bf = np.mean([c for _, _, c in prof], axis=0)
     r1e, r2e = effective_radii(Af, Bf, a.omega)
     print(f"the fluid's torque from its own profile A r + B / r, -4 pi mu B: {Tf:.6g} ({Tf / exact_torque(a) - 1:+.4%})")
+    levers = s[w, 2:5].mean(0)
+    on_exact = np.mean(exact_sum, axis=0) if exact_sum else None
+    print("the wall's viscous torque sum with the lever at the wall particle / the pair's midpoint / the fluid "
+          "particle: " + " / ".join(f"{v:.6g} ({v / T - 1:+.4%})" for v in levers))
     if exact_sum:
-        Te = float(np.mean(exact_sum))
-        print(f"the wall's torque sum on the exact profile at the run's particles: {Te:.6g} "
-              f"({Te / exact_torque(a) - 1:+.4%}; {len(exact_sum)} samples)")
+        print(f"the same on the exact profile put on the run's particles ({len(exact_sum)} samples): "
+              + " / ".join(f"{v:.6g} ({v / T - 1:+.4%})" for v in on_exact))
     print(f"the no-slip radii that profile sees: R1 {r1e:.6f} ({(r1e - a.r1) / a.dx:+.3f} dx), "
           f"R2 {r2e:.6f} ({(r2e - a.r2) / a.dx:+.3f} dx)")
     print("u_theta - exact by radial bin, in units of omega R2: " + " ".join(f"{b:+.4f}" for b in bins))
@@ -200,7 +215,9 @@ def main(argv=None):
           f"pressure {tp:.3g} ({tp / T:+.4%}), sum {tv + tp:.6g} ({(tv + tp) / T - 1:+.4%}); "
           f"viscous sd {s[w, 2].std() / T:.4%}", flush=True)
     return dict(viscous=tv, pressure=tp, exact=T, fluid=Tf, bins=bins, n=sim.n, steps=sim.step, radii=(r1e, r2e),
-                on_exact=float(np.mean(exact_sum)) if exact_sum else None)
+                levers=tuple(float(v) for v in levers),
+                on_exact=float(on_exact[0]) if exact_sum else None,
+                on_exact_levers=tuple(float(v) for v in on_exact) if exact_sum else None)
 
 
 if __name__ == "__main__":

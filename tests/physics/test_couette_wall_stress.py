@@ -5,7 +5,9 @@ Turek cylinder's) against the exact circular Couette torque T = 4 pi mu omega R1
 Measured (session 13, particle shifting 0.4, t in [2, 3]): torque error -8.9 % at dx = R1/5, -4.3 % at R1/10,
 -3.4 % at R1/15, -2.5 % at R1/20 (first-order convergence from below); the fluid's own profile A r + B / r
 carries +3.3 % at R1/5, +1.3 % to +1.5 % finer.  Session 14: the wall's sum on the exact profile put on the run's
-particles (``--exact-field``) is -20.6 %, -11.3 %, -5.7 % at R1/5, R1/10, R1/20 (first order)."""
+particles (``--exact-field``) is -20.6 %, -11.3 %, -5.7 % at R1/5, R1/10, R1/20 (first order).  Session 15: that is
+the torque's lever (the wall particle's); with the fluid particle as the lever the same sum reads -0.96 %, -0.94 %,
+-0.34 %."""
 from __future__ import annotations
 
 import numpy as np
@@ -32,6 +34,12 @@ def test_the_wall_torque_of_a_coarse_couette_flow(bench):
     # run's flow reads the other way, so the run's torque is nearer the exact one)
     assert -0.28 < r["on_exact"] / r["exact"] - 1 < -0.13, r["on_exact"] / r["exact"]
     assert r["on_exact"] < r["viscous"]
+    # that -20.6 % is the torque's lever: Morris's pair force is not central, and with the fluid particle as the
+    # lever the same sum on the exact profile reads the exact torque to -1.0 % (the midpoint: -10.8 %)
+    wall, mid, fluid = r["on_exact_levers"]
+    assert wall == r["on_exact"] and wall < mid < fluid
+    assert abs(fluid / r["exact"] - 1) < 0.02, fluid / r["exact"]
+    assert r["levers"][0] == r["viscous"] and r["levers"][0] < r["levers"][1] < r["levers"][2]
     assert abs(r["pressure"]) < 0.01 * r["exact"]
     assert abs(r["fluid"] / r["exact"] - 1) < 0.05
     assert np.abs(r["bins"]).max() < 0.06
@@ -50,3 +58,23 @@ def test_the_wall_torque_converges_with_dx(bench):
     # the wall sum on the exact profile converges at first order (measured -11.3 %, -5.7 %)
     s10, s20 = e10["on_exact"] / e10["exact"] - 1, e20["on_exact"] / e20["exact"] - 1
     assert s10 < 0 and s20 < 0 and 1.5 < s10 / s20 < 2.6, (s10, s20)
+    # with the fluid particle as the lever it reads the exact torque at both (measured -0.94 %, -0.34 %)
+    for e in (e10, e20):
+        assert abs(e["on_exact_levers"][2] / e["exact"] - 1) < 0.015, e["on_exact_levers"]
+
+
+def test_pair_torques_levers_differ_by_half_the_pair_moment(bench):
+    """pair_torques against a hand sum: two wall particles, three fluid neighbours, arbitrary pair forces; the
+    levers give sum x_w x F, sum (x_w + x_f)/2 x F and sum x_f x F (x_f = x_w - d)."""
+    mod = bench("couette_wall_stress")
+    rng = np.random.default_rng(3)
+    xw = rng.normal(size=(2, 2))
+    pairs, hand = [], np.zeros(4)
+    cross = lambda a, b: a[0] * b[1] - a[1] * b[0]
+    for a in range(2):
+        d, fp, fv = rng.normal(size=(3, 2)), rng.normal(size=(3, 2)), rng.normal(size=(3, 2))
+        pairs.append((a, None, d, fp, fv, None, None))
+        for q in range(3):
+            xf = xw[a] - d[q]
+            hand += [cross(xw[a], fp[q]), cross(xw[a], fv[q]), cross(0.5 * (xw[a] + xf), fv[q]), cross(xf, fv[q])]
+    assert np.allclose(mod.pair_torques(pairs, xw), hand, rtol=1e-13, atol=1e-14)
