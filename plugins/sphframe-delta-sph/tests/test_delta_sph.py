@@ -183,3 +183,106 @@ def test_taylor_green_with_delta_sph_runs(tmp_path):
     assert sim.step == 5
     for name in sim.allocated_fields:
         assert np.isfinite(sim.fields[name]).all(), name
+
+
+# -- correction: antuono (Antuono et al. 2010) -------------------------------------------------------------------
+def run_parts(op, f, ctx):
+    """Evaluate a composite term part by part (the builder's order: the gradient loop, then the diffusion)."""
+    n, dim = f["x"].shape
+    f.setdefault("delta_grad_rho", np.zeros((n, dim)))
+    f.setdefault("delta_renorm", np.zeros((n, dim, dim)))
+    for part in op.parts():
+        evaluate_op(part, f, ctx)
+    return f
+
+
+def antuono_reference(x, m, rho, kernel, dim, delta, c0):
+    """O(N^2) NumPy: L_i = [sum_j grad_i W_ij (x) (x_j - x_i) V_j]^-1, g_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j,
+    psi_ij = 2 (rho_j - rho_i) - (g_i + g_j) . (x_j - x_i), drho_i/dt = delta h c0 sum_j psi_ij r_ji.grad_i W_ij /
+    (r^2 + 0.01 h^2) V_j."""
+    h = kernel.h
+    dx = x[:, None, :] - x[None, :, :]
+    r = np.linalg.norm(dx, axis=-1)
+    inside = (r < kernel.support) & (r > 0)
+    dwdr = np.where(inside, kernel.dwdr(np.where(inside, r, 0.5 * h), dim), 0.0)
+    grad = dwdr[..., None] * dx / np.where(inside, r, 1.0)[..., None]
+    V = m / rho
+    B = np.einsum("ija,ijb,j->iab", grad, -dx, V)
+    g0 = np.einsum("ij,ija,j->ia", rho[None, :] - rho[:, None], grad, V)
+    g = np.linalg.solve(B, g0[..., None])[..., 0]
+    psi = 2 * (rho[None, :] - rho[:, None]) - np.einsum("ija,ija->ij", g[:, None, :] + g[None, :, :], -dx)
+    pair = psi * np.einsum("ijd,ijd->ij", -dx, grad) / (r**2 + 0.01 * h**2) * V[None, :]
+    return delta * h * c0 * np.sum(np.where(inside, pair, 0.0), axis=1), g
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_antuono_matches_numpy_reference(dim):
+    rng = np.random.default_rng(30 + dim)
+    n = 150 if dim == 2 else 250
+    kernel = default_kernel(h={2: 0.12, 3: 0.22}[dim])
+    ctx = make_context(kernel, dim, dp=0.05)
+    op = make(ctx, delta=0.13, c0=7.0, correction="antuono")
+    assert [p.name for p in op.parts()] == ["delta_sph_gradient", "delta_sph_corrected"]
+    f = {"x": rng.uniform(0, 1, (n, dim)), "m": rng.uniform(0.5, 1.5, n), "rho": rng.uniform(0.8, 1.2, n),
+         "drhodt": np.full(n, np.nan)}
+    run_parts(op, f, ctx)
+    ref, g = antuono_reference(f["x"], f["m"], f["rho"], kernel, dim, 0.13, 7.0)
+    np.testing.assert_allclose(f["delta_grad_rho"], g, rtol=1e-8, atol=1e-10 * np.abs(g).max())
+    np.testing.assert_allclose(f["drhodt"], ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+
+
+def jittered(nx, dim, amp, seed):
+    dp = 1.0 / nx
+    return lattice(nx, dim) + np.random.default_rng(seed).uniform(-amp, amp, (nx**dim, dim)) * dp, dp
+
+
+def test_antuono_vanishes_for_a_linear_density_where_molteni_does_not():
+    """rho linear in x on a jittered lattice: the renormalised gradient is the exact one and the corrected term
+    is zero to round-off in the interior (full supports); Molteni & Colagrossi's form is not (its Laplacian is
+    first-order inconsistent on a disordered arrangement)."""
+    x, dp = jittered(24, 2, 0.1, 1)
+    ctx = make_context(default_kernel(h=1.3 * dp), 2, bounds=[(0.0, 1.0)] * 2, periodic=(False, False), dp=dp)
+    rho = 1 + 0.1 * x[:, 0] - 0.05 * x[:, 1]
+    inner = np.all((x > 0.25) & (x < 0.75), axis=1)
+    base = {"x": x, "m": np.full(len(x), dp**2), "rho": rho}
+    fc = run_parts(make(ctx, correction="antuono"), {**base, "drhodt": np.zeros(len(x))}, ctx)
+    fm = {**base, "drhodt": np.zeros(len(x))}
+    evaluate_op(make(ctx), fm, ctx)
+    np.testing.assert_allclose(fc["delta_grad_rho"][inner], [[0.1, -0.05]] * int(inner.sum()), atol=1e-12)
+    assert np.abs(fc["drhodt"][inner]).max() < 1e-12
+    assert np.abs(fm["drhodt"][inner]).max() > 1e-3  # measured 2.9e-2
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_antuono_conserves_the_volume_weighted_density(dim):
+    """psi_ij is antisymmetric, so sum_i (m_i / rho_i) drho_i/dt = 0 to round-off for the corrected form too."""
+    rng = np.random.default_rng(40 + dim)
+    n = 150
+    kernel = default_kernel(h={2: 0.1, 3: 0.2}[dim])
+    ctx = make_context(kernel, dim, dp=0.05)
+    f = run_parts(make(ctx, correction="antuono"), {"x": rng.uniform(0, 1, (n, dim)), "m": rng.uniform(0.5, 1.5, n),
+                                                    "rho": rng.uniform(0.5, 1.5, n), "drhodt": np.zeros(n)}, ctx)
+    w = f["m"] / f["rho"] * f["drhodt"]
+    assert np.abs(w).sum() > 0 and abs(w.sum()) <= 1e-12 * np.abs(w).sum()
+
+
+def test_antuono_parts_keep_the_contract(sphframe_contracts):
+    from sphframe_delta_sph.delta_sph import DeltaSPHGradient, _CorrectedDiffusion
+
+    for part in (DeltaSPHGradient, _CorrectedDiffusion):
+        sphframe_contracts.check_metadata(part)
+        for dim in (2, 3):
+            sphframe_contracts.check_declared_fields(part, {**PARAMS, "correction": "antuono"}, dim=dim)
+    with pytest.raises(Exception, match="correction"):
+        DeltaSPH.Params.model_validate({**PARAMS, "correction": "marrone"})
+
+
+def test_taylor_green_with_the_antuono_correction_runs():
+    from sphframe.scenario.build import build_from_file
+
+    sim = build_from_file(_taylor_green(), ["particles.0.initial_condition.n_per_side=20", "kernel.h=0.05",
+                                            "terms.3={name: delta_sph, c0: 10.0, correction: antuono}"])
+    assert {"term:delta_sph_gradient", "term:delta_sph_corrected"} <= set(sim.compiled_terms)
+    assert "delta_grad_rho" in sim.allocated_fields
+    sim.run(max_steps=5)
+    assert np.isfinite(sim.fields["rho"]).all()
