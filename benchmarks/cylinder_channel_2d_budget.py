@@ -205,6 +205,21 @@ def arrangement(path, dx, center=(0.2, 0.2), R=0.05):
                   f"{p[ring][np.abs(th[ring]) > 150].mean():.4f}, behind (|angle| < 30) {p[ring][np.abs(th[ring]) < 30].mean():.4f}")
 
 
+VOLUME_SLABS = ((-0.04, 0.0), (0.0, 0.1), (0.3, 0.5), (0.5, 0.8), (0.8, 1.0), (1.0, 1.5), (1.5, 2.0))
+
+
+def volumes(x, m, rho, fluid, slabs=VOLUME_SLABS, height=0.41):
+    """The fluid particles' volumes m / rho summed over each slab x in [a, b) of the channel's full height,
+    less the slab's area, relative (0 when the density matches the particles' spacing; a slab that the
+    particles do not reach to within 0.02 of its end is left out).  Returns {(a, b): value}."""
+    out = {}
+    for a, b in slabs:
+        s = fluid & (x[:, 0] >= a) & (x[:, 0] < b)
+        if s.sum() > 100 and x[s, 0].max() > b - 0.02:
+            out[(a, b)] = float((m[s] / rho[s]).sum() / ((b - a) * height) - 1.0)
+    return out
+
+
 PROFILE_ANGLES = 72
 PROFILE_OFFSETS = (1.0, 2.0, 3.0)
 
@@ -261,6 +276,8 @@ def main():
     ap.add_argument("--summary", help="print the window statistics of this log and stop")
     ap.add_argument("--arrangement", help="print the particles around the cylinder in this saved state and stop")
     ap.add_argument("--dx", type=float, default=0.01, help="the spacing of that state (--arrangement)")
+    ap.add_argument("--volumes", nargs="+", help="print, for these saved states (--save), the fluid particles' "
+                    "volumes m / rho in slabs of the channel against the slabs' areas, and stop")
     ap.add_argument("--from", dest="lo", type=float, default=3.0)
     ap.add_argument("--to", dest="hi", type=float, default=None)
     ap.add_argument("--profile", default=None,
@@ -280,6 +297,13 @@ def main():
         return summary(a.summary, a.lo, a.hi)
     if a.arrangement:
         return arrangement(a.arrangement, a.dx)
+    if a.volumes:
+        for path in a.volumes:
+            z = np.load(path)
+            v = volumes(z["x"], z["m"], z["rho"], ~z["solid"])
+            print(f"{path} (t = {float(z['t']):.2f}): sum m/rho over the slab's area - 1: "
+                  + "  ".join(f"[{lo:g}, {hi:g}) {d:+.4f}" for (lo, hi), d in v.items()))
+        return None
     if not a.log:
         ap.error("give --log FILE (or --summary FILE)")
     sim = build_from_file(a.scenario, a.set)

@@ -162,3 +162,22 @@ def test_force_functional_puts_every_field_back_and_reads_a_uniform_pressure_as_
     assert abs(row[13] - P) < 1e-12
     assert np.allclose(np.array(row[1:3]) - row[13] * G, 0.0, atol=1e-12)
     assert len(open(tmp_path / "f.log").read().splitlines()) == 2
+
+
+def test_volumes_of_a_full_lattice_match_the_slabs_and_follow_the_density(bench):
+    """budget.volumes: a lattice of spacing 0.01 filling the channel's height, m = rho0 dx^2: the slabs' volume
+    sums equal their areas when rho = rho0 and are 2 % above them when rho = rho0 / 1.02; walls do not count."""
+    bud = bench("cylinder_channel_2d_budget")
+    dx = 0.01
+    gx, gy = np.arange(-0.04, 2.0, dx) + dx / 2, np.arange(0.0, 0.41, dx) + dx / 2
+    X, Y = np.meshgrid(gx, gy, indexing="ij")
+    x = np.column_stack([X.ravel(), Y.ravel()])
+    wall = np.column_stack([gx, np.full(len(gx), -dx / 2)])
+    x = np.vstack([x, wall])
+    fluid = np.arange(len(x)) < X.size
+    m = np.full(len(x), dx * dx)
+    for scale, expect in ((1.0, 0.0), (1.02, 0.02)):
+        rho = np.where(fluid, 1.0 / scale, 1.0)
+        v = bud.volumes(x, m, rho, fluid)
+        assert set(v) == set(bud.VOLUME_SLABS)
+        assert np.allclose(list(v.values()), expect, atol=1e-9), v
