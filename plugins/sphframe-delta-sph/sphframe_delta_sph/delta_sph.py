@@ -126,10 +126,10 @@ class DeltaSPH(Term):
     difference is
 
     .. math::
-        \psi_{ij} = 2 (\rho_j - \rho_i) - (\langle\nabla\rho\rangle^L_i + \langle\nabla\rho\rangle^L_j)
-            \cdot \mathbf{r}_{ji}, \qquad
-        \langle\nabla\rho\rangle^L_i = \mathbb{L}_i \sum_j (\rho_j - \rho_i) \nabla_i W_{ij} V_j,\quad
-        \mathbb{L}_i = \Big[\sum_j \nabla_i W_{ij} \otimes \mathbf{r}_{ji} V_j\Big]^{-1}
+        \\psi_{ij} = 2 (\\rho_j - \\rho_i) - (\\langle\\nabla\\rho\\rangle^L_i + \\langle\\nabla\\rho\\rangle^L_j)
+            \\cdot \\mathbf{r}_{ji}, \\qquad
+        \\langle\\nabla\\rho\\rangle^L_i = \\mathbb{L}_i \\sum_j (\\rho_j - \\rho_i) \\nabla_i W_{ij} V_j,\\quad
+        \\mathbb{L}_i = \\Big[\\sum_j \\nabla_i W_{ij} \\otimes \\mathbf{r}_{ji} V_j\\Big]^{-1}
 
     (``delta_grad_rho``, computed in a loop of its own; a particle whose matrix is singular keeps
     the plain gradient).  The renormalised gradient is exact for a linear density, so psi_ij
@@ -180,8 +180,8 @@ def _constants(term):
 
 class DeltaSPHGradient(Term):
     """The renormalised density gradient of Antuono et al. (2010)'s delta-SPH,
-    :math:`\langle\nabla\rho\rangle^L_i = \mathbb{L}_i \sum_j (\rho_j - \rho_i) \nabla_i W_{ij} V_j` with
-    :math:`\mathbb{L}_i = [\sum_j \nabla_i W_{ij} \otimes \mathbf{r}_{ji} V_j]^{-1}` (exact for a linear density;
+    :math:`\\langle\\nabla\\rho\\rangle^L_i = \\mathbb{L}_i \\sum_j (\\rho_j - \\rho_i) \\nabla_i W_{ij} V_j` with
+    :math:`\\mathbb{L}_i = [\\sum_j \\nabla_i W_{ij} \\otimes \\mathbf{r}_{ji} V_j]^{-1}` (exact for a linear density;
     a singular matrix keeps the plain gradient).  A part of ``delta_sph`` with ``correction: antuono``.
     Reference: Antuono, Colagrossi, Marrone & Molteni (2010) CPC 181, 532, eq. (5); Randles & Libersky (1996)."""
 
