@@ -70,7 +70,7 @@ def summary(path, mirror=None, lo=3.0, hi=None):
         return t, out
     runs = [load(path, 1.0)] + ([load(mirror, -1.0)] if mirror else [])
     table = {}
-    for key in runs[0][1]:
+    for key in [k for k in runs[0][1] if all(k in o for _, o in runs)]:  # an old log has no gauged keys
         vals = [_block_mean(t, o[key]) for t, o in runs]
         m = float(np.mean([v[0] for v in vals]))
         se = float(np.sqrt(np.sum([v[1] ** 2 for v in vals])) / len(vals))

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from typing import ClassVar, Literal
 
-import numpy as np
 from numba import njit
 from pydantic import Field
 
@@ -51,7 +50,7 @@ def _grad_post(i, m, rho, g, B, c):
     # solve B s = g (B s = g is exact for a linear rho: then s = grad rho); a singular B keeps g
     d = g.shape[1]
     if d == 1:
-        if abs(B[i, 0, 0]) > 0.0:
+        if abs(B[i, 0, 0]) > SINGULAR:  # B is dimensionless, 1 for a full support
             g[i, 0] /= B[i, 0, 0]
         return
     if d == 2:
@@ -70,17 +69,16 @@ def _grad_post(i, m, rho, g, B, c):
     tr = (B[i, 0, 0] + B[i, 1, 1] + B[i, 2, 2]) / 3.0
     if not abs(det) > SINGULAR * tr * tr * tr:
         return
-    inv = np.empty((3, 3))
-    inv[0, 0], inv[1, 0], inv[2, 0] = c00 / det, c01 / det, c02 / det
-    inv[0, 1] = (B[i, 0, 2] * B[i, 2, 1] - B[i, 0, 1] * B[i, 2, 2]) / det
-    inv[0, 2] = (B[i, 0, 1] * B[i, 1, 2] - B[i, 0, 2] * B[i, 1, 1]) / det
-    inv[1, 1] = (B[i, 0, 0] * B[i, 2, 2] - B[i, 0, 2] * B[i, 2, 0]) / det
-    inv[1, 2] = (B[i, 0, 2] * B[i, 1, 0] - B[i, 0, 0] * B[i, 1, 2]) / det
-    inv[2, 1] = (B[i, 0, 1] * B[i, 2, 0] - B[i, 0, 0] * B[i, 2, 1]) / det
-    inv[2, 2] = (B[i, 0, 0] * B[i, 1, 1] - B[i, 0, 1] * B[i, 1, 0]) / det
-    s0 = inv[0, 0] * g[i, 0] + inv[0, 1] * g[i, 1] + inv[0, 2] * g[i, 2]
-    s1 = inv[1, 0] * g[i, 0] + inv[1, 1] * g[i, 1] + inv[1, 2] * g[i, 2]
-    s2 = inv[2, 0] * g[i, 0] + inv[2, 1] * g[i, 1] + inv[2, 2] * g[i, 2]
+    # the inverse is the adjugate over det: its first column is (c00, c01, c02), the rest below
+    a01 = B[i, 0, 2] * B[i, 2, 1] - B[i, 0, 1] * B[i, 2, 2]
+    a02 = B[i, 0, 1] * B[i, 1, 2] - B[i, 0, 2] * B[i, 1, 1]
+    a11 = B[i, 0, 0] * B[i, 2, 2] - B[i, 0, 2] * B[i, 2, 0]
+    a12 = B[i, 0, 2] * B[i, 1, 0] - B[i, 0, 0] * B[i, 1, 2]
+    a21 = B[i, 0, 1] * B[i, 2, 0] - B[i, 0, 0] * B[i, 2, 1]
+    a22 = B[i, 0, 0] * B[i, 1, 1] - B[i, 0, 1] * B[i, 1, 0]
+    s0 = (c00 * g[i, 0] + a01 * g[i, 1] + a02 * g[i, 2]) / det
+    s1 = (c01 * g[i, 0] + a11 * g[i, 1] + a12 * g[i, 2]) / det
+    s2 = (c02 * g[i, 0] + a21 * g[i, 1] + a22 * g[i, 2]) / det
     g[i, 0], g[i, 1], g[i, 2] = s0, s1, s2
 
 

@@ -286,3 +286,24 @@ def test_taylor_green_with_the_antuono_correction_runs():
     assert "delta_grad_rho" in sim.allocated_fields
     sim.run(max_steps=5)
     assert np.isfinite(sim.fields["rho"]).all()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_antuono_keeps_the_plain_gradient_where_the_matrix_is_singular(dim):
+    """Particles on one line (a one-sided, rank-one neighbourhood): the renormalisation matrix is singular, so the
+    gradient stays the plain sum_j (rho_j - rho_i) grad_i W_ij V_j."""
+    n, dp = 7, 0.05
+    kernel = default_kernel(h=1.3 * dp)
+    ctx = make_context(kernel, dim, dp=dp)
+    x = np.zeros((n, dim))
+    x[:, 0] = np.arange(n) * dp
+    rho = 1.0 + 0.3 * x[:, 0] ** 2
+    f = run_parts(make(ctx, correction="antuono"), {"x": x, "m": np.full(n, dp**dim), "rho": rho,
+                                                    "drhodt": np.zeros(n)}, ctx)
+    d = x[:, None, :] - x[None, :, :]
+    r = np.linalg.norm(d, axis=-1)
+    inside = (r > 0) & (r < kernel.support)
+    grad = np.where(inside, kernel.dwdr(np.where(inside, r, 0.5 * dp), dim) / np.where(inside, r, 1.0), 0.0)[..., None] * d
+    plain = np.einsum("ij,ija,j->ia", rho[None, :] - rho[:, None], grad, dp**dim / rho)
+    assert np.abs(plain).max() > 0
+    np.testing.assert_allclose(f["delta_grad_rho"], plain, rtol=1e-12, atol=1e-14)
