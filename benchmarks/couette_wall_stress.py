@@ -93,12 +93,15 @@ def pair_torques(pairs, xw):
     script; ``xw`` the wall particles' positions): the pressure part with the wall particle as the lever, then
     the viscous part with three levers, the wall particle, the pair's midpoint and the fluid particle.  Morris
     et al.'s viscous pair force lies along v_w - v_f, not along x_w - x_f, so a pair's torque depends on the
-    lever (the pair does not conserve angular momentum): the three differ by (x_f - x_w) x F / 2 per pair."""
-    out = np.zeros(4)
+    lever (the pair does not conserve angular momentum): the three differ by (x_f - x_w) x F / 2 per pair.  Last,
+    the viscous force's azimuthal part, sum F . e_theta(x_w), which times R1 is the torque of that force acting on
+    the wall's surface (a force's reading of the wall stress, with no lever to choose)."""
+    out = np.zeros(5)
     for a, _, d, fp, fv, _, _ in pairs:
         for k, X in enumerate((xw[a][None, :], xw[a][None, :] - 0.5 * d, xw[a][None, :] - d)):
             out[1 + k] += np.sum(X[:, 0] * fv[:, 1] - X[:, 1] * fv[:, 0])
         out[0] += np.sum(xw[a][0] * fp[:, 1] - xw[a][1] * fp[:, 0])
+        out[4] += (xw[a][0] * fv[:, 1].sum() - xw[a][1] * fv[:, 0].sum()) / np.hypot(*xw[a])
     return out
 
 
@@ -167,14 +170,14 @@ def main(argv=None):
         ut = A * r + B / r
         f["v"][fl] = np.column_stack([-ut * x[:, 1] / r, ut * x[:, 0] / r])
         wall.prepare(s, ("v",))
-        t = torque(s, wall)[1:]
+        t = torque(s, wall)[1:] * np.array([1.0, 1.0, 1.0, a.r1])
         f["v"][fl], f["v"][sl] = keep
         wall._v_true = vtrue
         return t
 
     def hooked(s):
         if rec.get("want"):
-            series.append((s.time, *torque(s, wall)))
+            series.append((s.time, *(torque(s, wall) * np.array([1.0, 1.0, 1.0, 1.0, a.r1]))))
             if s.time >= a.lo:
                 prof.append(azimuthal_profile(s, wall, a))
                 if a.exact_field:
@@ -199,10 +202,10 @@ def main(argv=None):
     Af, Bf = np.mean([c for _, _, c in prof], axis=0)
     r1e, r2e = effective_radii(Af, Bf, a.omega)
     print(f"the fluid's torque from its own profile A r + B / r, -4 pi mu B: {Tf:.6g} ({Tf / exact_torque(a) - 1:+.4%})")
-    levers = s[w, 2:5].mean(0)
+    levers = s[w, 2:6].mean(0)
     on_exact = np.mean(exact_sum, axis=0) if exact_sum else None
     print("the wall's viscous torque sum with the lever at the wall particle / the pair's midpoint / the fluid "
-          "particle: " + " / ".join(f"{v:.6g} ({v / T - 1:+.4%})" for v in levers))
+          "particle, and R1 times its azimuthal force: " + " / ".join(f"{v:.6g} ({v / T - 1:+.4%})" for v in levers))
     if exact_sum:
         print(f"the same on the exact profile put on the run's particles ({len(exact_sum)} samples): "
               + " / ".join(f"{v:.6g} ({v / T - 1:+.4%})" for v in on_exact))

@@ -36,10 +36,14 @@ def test_the_wall_torque_of_a_coarse_couette_flow(bench):
     assert r["on_exact"] < r["viscous"]
     # that -20.6 % is the torque's lever: Morris's pair force is not central, and with the fluid particle as the
     # lever the same sum on the exact profile reads the exact torque to -1.0 % (the midpoint: -10.8 %)
-    wall, mid, fluid = r["on_exact_levers"]
+    wall, mid, fluid, force = r["on_exact_levers"]
     assert wall == r["on_exact"] and wall < mid < fluid
     assert abs(fluid / r["exact"] - 1) < 0.02, fluid / r["exact"]
     assert r["levers"][0] == r["viscous"] and r["levers"][0] < r["levers"][1] < r["levers"][2]
+    # but a force has no lever: R1 times the azimuthal force sum on the exact profile reads the exact torque -11.1 %
+    # low (the wall stress read at first order low), where the run's own reads +2.0 % (its profile: +3.3 %)
+    assert -0.16 < force / r["exact"] - 1 < -0.07, force / r["exact"]
+    assert abs(r["levers"][3] / r["exact"] - 1) < 0.04
     assert abs(r["pressure"]) < 0.01 * r["exact"]
     assert abs(r["fluid"] / r["exact"] - 1) < 0.05
     assert np.abs(r["bins"]).max() < 0.06
@@ -58,23 +62,29 @@ def test_the_wall_torque_converges_with_dx(bench):
     # the wall sum on the exact profile converges at first order (measured -11.3 %, -5.7 %)
     s10, s20 = e10["on_exact"] / e10["exact"] - 1, e20["on_exact"] / e20["exact"] - 1
     assert s10 < 0 and s20 < 0 and 1.5 < s10 / s20 < 2.6, (s10, s20)
-    # with the fluid particle as the lever it reads the exact torque at both (measured -0.94 %, -0.34 %)
+    # with the fluid particle as the lever it reads the exact torque at both (measured -0.94 %, -0.34 %); the
+    # azimuthal force sum reads the wall stress at first order low (measured -6.3 % at R1/10)
     for e in (e10, e20):
         assert abs(e["on_exact_levers"][2] / e["exact"] - 1) < 0.015, e["on_exact_levers"]
+    f10, f20 = (e["on_exact_levers"][3] / e["exact"] - 1 for e in (e10, e20))
+    assert f10 < 0 and f20 < 0 and 1.5 < f10 / f20 < 2.6, (f10, f20)
 
 
 def test_pair_torques_levers_differ_by_half_the_pair_moment(bench):
     """pair_torques against a hand sum: two wall particles, three fluid neighbours, arbitrary pair forces; the
-    levers give sum x_w x F, sum (x_w + x_f)/2 x F and sum x_f x F (x_f = x_w - d)."""
+    levers give sum x_w x F, sum (x_w + x_f)/2 x F and sum x_f x F (x_f = x_w - d), and the azimuthal force
+    sum F . e_theta(x_w)."""
     mod = bench("couette_wall_stress")
     rng = np.random.default_rng(3)
     xw = rng.normal(size=(2, 2))
-    pairs, hand = [], np.zeros(4)
+    pairs, hand = [], np.zeros(5)
     cross = lambda a, b: a[0] * b[1] - a[1] * b[0]
     for a in range(2):
         d, fp, fv = rng.normal(size=(3, 2)), rng.normal(size=(3, 2)), rng.normal(size=(3, 2))
         pairs.append((a, None, d, fp, fv, None, None))
         for q in range(3):
             xf = xw[a] - d[q]
-            hand += [cross(xw[a], fp[q]), cross(xw[a], fv[q]), cross(0.5 * (xw[a] + xf), fv[q]), cross(xf, fv[q])]
+            et = np.array([-xw[a][1], xw[a][0]]) / np.linalg.norm(xw[a])
+            hand += [cross(xw[a], fp[q]), cross(xw[a], fv[q]), cross(0.5 * (xw[a] + xf), fv[q]), cross(xf, fv[q]),
+                     fv[q] @ et]
     assert np.allclose(mod.pair_torques(pairs, xw), hand, rtol=1e-13, atol=1e-14)
