@@ -88,3 +88,12 @@ def test_pair_torques_levers_differ_by_half_the_pair_moment(bench):
             hand += [cross(xw[a], fp[q]), cross(xw[a], fv[q]), cross(0.5 * (xw[a] + xf), fv[q]), cross(xf, fv[q]),
                      fv[q] @ et]
     assert np.allclose(mod.pair_torques(pairs, xw), hand, rtol=1e-13, atol=1e-14)
+
+
+def test_the_mirror_extrapolation_reads_the_wall_stress_of_the_exact_profile_better(bench):
+    """dx = R1/5 with ``velocity: mirror`` (solid_wall's first-order fit at the mirror point): R1 times the azimuthal
+    force sum on the exact profile reads the wall stress -4.5 % low (measured), against -11.1 % with the Shepard
+    mean (the test above): most of the force sum's first-order error on an exact field is the ghost velocity's."""
+    r = bench("couette_wall_stress").main(["--dx", "0.1", "--shifting", "0.4", "--exact-field", "--velocity", "mirror"])
+    force = r["on_exact_levers"][3] / r["exact"] - 1
+    assert -0.07 < force < -0.02, force
