@@ -155,7 +155,10 @@ def main(argv=None):
     orig = wall.after_evaluate
 
     def torque(s, w):
-        return pair_torques(bud.wall_pairs(s, w, a.nu, float(visc.params.eta)), s.fields["x"][w.offset:w.offset + w.count])
+        """pair_torques, its last entry (the azimuthal force) times R1: five torques."""
+        t = pair_torques(bud.wall_pairs(s, w, a.nu, float(visc.params.eta)), s.fields["x"][w.offset:w.offset + w.count])
+        t[4] *= a.r1
+        return t
 
     exact_sum = []
 
@@ -170,14 +173,14 @@ def main(argv=None):
         ut = A * r + B / r
         f["v"][fl] = np.column_stack([-ut * x[:, 1] / r, ut * x[:, 0] / r])
         wall.prepare(s, ("v",))
-        t = torque(s, wall)[1:] * np.array([1.0, 1.0, 1.0, a.r1])
+        t = torque(s, wall)[1:]
         f["v"][fl], f["v"][sl] = keep
         wall._v_true = vtrue
         return t
 
     def hooked(s):
         if rec.get("want"):
-            series.append((s.time, *(torque(s, wall) * np.array([1.0, 1.0, 1.0, 1.0, a.r1]))))
+            series.append((s.time, *torque(s, wall)))
             if s.time >= a.lo:
                 prof.append(azimuthal_profile(s, wall, a))
                 if a.exact_field:

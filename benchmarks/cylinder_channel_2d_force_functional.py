@@ -188,5 +188,6 @@ class Functional:
             fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
         return row
 
+
 if __name__ == "__main__":
     main()

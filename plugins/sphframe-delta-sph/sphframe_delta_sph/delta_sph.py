@@ -131,11 +131,10 @@ class DeltaSPH(Term):
 
     (``delta_grad_rho``, computed in a loop of its own; a particle whose matrix is singular keeps
     the plain gradient).  The renormalised gradient is exact for a linear density, so psi_ij
-    vanishes for one, and for a smooth density the term is of higher order in h: Molteni &
-    Colagrossi's form is ``delta h c0 laplacian(rho)``, a first-order source of density wherever
-    the pressure field is curved (about a body in a flow, in hydrostatics at a free surface) that
-    does not move the particles, so their concentration and their density part.  psi_ij is
-    antisymmetric, so the conservation above holds for both forms.
+    vanishes for one (tested on a jittered lattice, where Molteni & Colagrossi's form does not), and for a
+    smooth density the term is of higher order in h; Molteni & Colagrossi's form diffuses the smooth
+    field too, ``delta h c0 laplacian(rho)``, wherever the density is curved.  psi_ij is antisymmetric, so
+    the conservation above holds for both forms.
 
     Parameters: ``delta`` (default 0.1), the reference sound speed ``c0`` (required; normally
     the equation of state's) and ``correction`` (``none``, the default, or ``antuono``).  ``h`` is the
@@ -211,5 +210,4 @@ class _CorrectedDiffusion(Term):
     def compiled(self) -> Compiled:
         return Compiled(pair=_pair_corrected, constants=_constants(self))
 
-    def max_diffusivity(self, fields) -> float:
-        return float(self.params.delta * self.context.h * self.params.c0)
+    max_diffusivity = DeltaSPH.max_diffusivity

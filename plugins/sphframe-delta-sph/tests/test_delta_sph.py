@@ -54,14 +54,20 @@ def test_registered_through_the_entry_point():
 
 
 # -- against an O(N^2) NumPy reference ---------------------------------------------------------------------
-def reference(x, m, rho, kernel, dim, delta, c0):
-    h = kernel.h
+def all_pairs(x, kernel, dim):
+    """dx_ij = x_i - x_j, r_ij, the mask of neighbours (0 < r < support) and grad_i W_ij = dW/dr (x_i - x_j) / r
+    (zero outside the mask), for every ordered pair."""
     dx = x[:, None, :] - x[None, :, :]
     r = np.linalg.norm(dx, axis=-1)
     inside = (r < kernel.support) & (r > 0)
-    dwdr = np.where(inside, kernel.dwdr(np.where(inside, r, 0.5 * h), dim), 0.0)
-    # grad_i W_ij = dW/dr * (x_i - x_j)/r ;  r_ji = x_j - x_i = -dx
+    dwdr = np.where(inside, kernel.dwdr(np.where(inside, r, 0.5 * kernel.h), dim), 0.0)
     grad = np.where(inside[..., None], dwdr[..., None] * dx / np.where(inside, r, 1.0)[..., None], 0.0)
+    return dx, r, inside, grad
+
+
+def reference(x, m, rho, kernel, dim, delta, c0):
+    h = kernel.h
+    dx, r, inside, grad = all_pairs(x, kernel, dim)  # r_ji = x_j - x_i = -dx
     rji_dot_grad = np.einsum("ijd,ijd->ij", -dx, grad)
     pair = 2.0 * (rho[None, :] - rho[:, None]) * rji_dot_grad / (r**2 + 0.01 * h**2) * (m / rho)[None, :]
     return delta * h * c0 * np.sum(np.where(inside, pair, 0.0), axis=1)
@@ -201,11 +207,7 @@ def antuono_reference(x, m, rho, kernel, dim, delta, c0):
     psi_ij = 2 (rho_j - rho_i) - (g_i + g_j) . (x_j - x_i), drho_i/dt = delta h c0 sum_j psi_ij r_ji.grad_i W_ij /
     (r^2 + 0.01 h^2) V_j."""
     h = kernel.h
-    dx = x[:, None, :] - x[None, :, :]
-    r = np.linalg.norm(dx, axis=-1)
-    inside = (r < kernel.support) & (r > 0)
-    dwdr = np.where(inside, kernel.dwdr(np.where(inside, r, 0.5 * h), dim), 0.0)
-    grad = dwdr[..., None] * dx / np.where(inside, r, 1.0)[..., None]
+    dx, r, inside, grad = all_pairs(x, kernel, dim)
     V = m / rho
     B = np.einsum("ija,ijb,j->iab", grad, -dx, V)
     g0 = np.einsum("ij,ija,j->ia", rho[None, :] - rho[:, None], grad, V)
@@ -215,11 +217,11 @@ def antuono_reference(x, m, rho, kernel, dim, delta, c0):
     return delta * h * c0 * np.sum(np.where(inside, pair, 0.0), axis=1), g
 
 
-@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("dim", [1, 2, 3])
 def test_antuono_matches_numpy_reference(dim):
     rng = np.random.default_rng(30 + dim)
-    n = 150 if dim == 2 else 250
-    kernel = default_kernel(h={2: 0.12, 3: 0.22}[dim])
+    n = {1: 60, 2: 150, 3: 250}[dim]
+    kernel = default_kernel(h={1: 0.05, 2: 0.12, 3: 0.22}[dim])
     ctx = make_context(kernel, dim, dp=0.05)
     op = make(ctx, delta=0.13, c0=7.0, correction="antuono")
     assert [p.name for p in op.parts()] == ["delta_sph_gradient", "delta_sph_corrected"]
@@ -300,10 +302,7 @@ def test_antuono_keeps_the_plain_gradient_where_the_matrix_is_singular(dim):
     rho = 1.0 + 0.3 * x[:, 0] ** 2
     f = run_parts(make(ctx, correction="antuono"), {"x": x, "m": np.full(n, dp**dim), "rho": rho,
                                                     "drhodt": np.zeros(n)}, ctx)
-    d = x[:, None, :] - x[None, :, :]
-    r = np.linalg.norm(d, axis=-1)
-    inside = (r > 0) & (r < kernel.support)
-    grad = np.where(inside, kernel.dwdr(np.where(inside, r, 0.5 * dp), dim) / np.where(inside, r, 1.0), 0.0)[..., None] * d
+    grad = all_pairs(x, kernel, dim)[3]
     plain = np.einsum("ij,ija,j->ia", rho[None, :] - rho[:, None], grad, dp**dim / rho)
     assert np.abs(plain).max() > 0
     np.testing.assert_allclose(f["delta_grad_rho"], plain, rtol=1e-12, atol=1e-14)

@@ -298,8 +298,11 @@ class SolidWall(Boundary):
     the fluid sits symmetrically about the mirror point (a lattice: on a jittered one it misses by several
     per cent of the field's change over a spacing, ``tests/physics/test_solid_wall_mirror.py``).  In the
     flows measured so far the two give the same result: the cylinder channel's approach flow keeps its
-    no-slip planes within 0.01 spacings of the walls with either, and circular Couette's torque moves by
-    0.2 % (docs/engineering.md, "The approach flow", session 14).  Where no fluid particle lies within the
+    no-slip planes within 0.01 spacings of the walls with either, circular Couette's torque moves by
+    0.2 % (docs/engineering.md, "The approach flow", session 14) and the Schäfer & Turek cylinder's c_D by
+    0.15 % (session 15).  Where it differs is in the wall's force sum on a given field: on circular Couette's
+    exact profile the mirror fit reads the wall stress -4.5, -1.1, -0.7 % low at R1/dx = 5, 10, 20, the
+    Shepard mean -11.1, -6.3, -3.1 % (``benchmarks/couette_wall_stress.py --exact-field``).  Where no fluid particle lies within the
     support of :math:`x_w`, the fit's stencil spreads less than :math:`0.22 h` across some direction
     (``MIRROR_TOL``: a thin film) or the particle's normal is that of a buried face, the Shepard mean is used.
     One process only (refused on MPI ranks, exit 2).
