@@ -126,13 +126,19 @@ def solve(args):
 
     A = visc.assemble(bu)
     B = bdiv.assemble(bu, bp)
+    A_visc = A
 
     tol = 1e-7
     inlet = bu.get_dofs(lambda X: np.abs(X[0]) < tol)
     walls = bu.get_dofs(lambda X: (np.abs(X[1]) < tol) | (np.abs(X[1] - H) < tol))
     cyl_facets = m.facets_satisfying(lambda X: np.hypot(X[0] - cx, X[1] - yc) < R + 0.01 * R, boundaries_only=True)
     cyl = bu.get_dofs(facets=cyl_facets)
-    D_dofs = np.unique(np.concatenate([inlet.all(), walls.all(), cyl.all()]))
+    slip = getattr(args, "slip", 0.0) or 0.0
+    if slip > 0:  # Navier slip on the cylinder: no Dirichlet rows there, the boundary form instead
+        A = A + _slip_form(m, eu, cyl_facets, nu, slip, args.h)
+        D_dofs = np.unique(np.concatenate([inlet.all(), walls.all()]))
+    else:
+        D_dofs = np.unique(np.concatenate([inlet.all(), walls.all(), cyl.all()]))
     bc = np.zeros(nu_dofs + np_dofs)  # the Dirichlet values: the parabola on the inlet, zero elsewhere
     ix = np.concatenate([inlet.nodal["u^1"], inlet.facet["u^1"]])
     y = bu.doflocs[1, ix]
@@ -159,7 +165,7 @@ def solve(args):
     u, p = sol[:nu_dofs], sol[nu_dofs:]
     # p is fixed by the do-nothing outflow; the force from the residual with phi = e on the cylinder
     z = bu.interpolate(u)
-    residual = A @ u + conv.assemble(bu, z=z) + B.T @ p
+    residual = A_visc @ u + conv.assemble(bu, z=z) + B.T @ p
     res = {}
     for name, comp in (("cD", 0), ("cL", 1)):
         phi = np.zeros(nu_dofs)
@@ -176,6 +182,27 @@ def solve(args):
     if getattr(args, "keep", False):
         res["evaluator"] = evaluator(m, u, p)
     return res
+
+
+def _slip_form(m, eu, facets, nu, b, h):
+    """The cylinder's Navier slip with slip length ``b`` as a boundary form: :math:`\\oint (\\nu/b)\\,(u\\cdot t)
+    (v\\cdot t) + \\gamma\\,(u\\cdot n)(v\\cdot n)\\,ds`, the tangential traction :math:`-\\nu u_t / b` of the
+    Laplacian form's natural condition (the curvature term :math:`u_t/R` of the symmetric stress left out, b << R)
+    and u.n = 0 by the penalty :math:`\\gamma = 10^6 \\nu / h`.  For the slip study of docs/engineering.md."""
+    from skfem import BilinearForm, FacetBasis
+
+    fb = FacetBasis(m, eu, facets=facets, intorder=8)
+    gamma = 1e6 * nu / h
+
+    @BilinearForm
+    def form(u, v, w):
+        n = w.n
+        t0, t1 = -n[1], n[0]
+        ut, vt = u[0] * t0 + u[1] * t1, v[0] * t0 + v[1] * t1
+        un, vn = u[0] * n[0] + u[1] * n[1], v[0] * n[0] + v[1] * n[1]
+        return (nu / b) * ut * vt + gamma * un * vn
+
+    return form.assemble(fb)
 
 
 def evaluator(m, u, p):
@@ -251,6 +278,7 @@ def main(argv=None):
     ap.add_argument("--height", type=float, default=0.41)
     ap.add_argument("--nu", type=float, default=1e-3)
     ap.add_argument("--um", type=float, default=0.3)
+    ap.add_argument("--slip", type=float, default=0.0, help="a Navier slip length on the cylinder (0: no slip)")
     ap.add_argument("--profile", help="write the force by angle and p, u near the cylinder to this .npz")
     ap.add_argument("--dx", type=float, default=0.41 / 61, help="the SPH spacing whose circles --profile samples")
     args = ap.parse_args(argv)
