@@ -93,6 +93,8 @@ def main(argv=None):
     ap.add_argument("--mirror", help="with --summary: the mirror run's log, for the antithetic pair")
     ap.add_argument("--from", dest="lo", type=float, default=3.0)
     ap.add_argument("--to", dest="hi", type=float, default=None)
+    ap.add_argument("--slip", type=float, default=0.0, help="the FEM flow with this Navier slip length on the "
+                    "cylinder (cylinder_channel_2d_fem.py --slip) instead of no slip")
     ap.add_argument("--state", help="take the particles' positions from this state (budget --save) instead of the "
                     "initial lattice: the arrangement of a running flow")
     a = ap.parse_args(argv)
@@ -111,7 +113,8 @@ def main(argv=None):
         sim.fields["x"][:] = st["x"]
     wall = solid_walls(sim)[a.group]
     nu = next(t for t in sim.terms if t.name == "morris_viscosity")
-    func = Functional(sim, wall, float(nu.params.nu), float(nu.params.eta), None, p0=a.p0, h=a.h, hfar=a.hfar, bud=bud)
+    func = Functional(sim, wall, float(nu.params.nu), float(nu.params.eta), None, p0=a.p0, h=a.h, hfar=a.hfar, bud=bud,
+                      slip=a.slip)
     Fp, Fv, G, pm, nrows = func.on_fem(sim)
     res, R, dx = func.res, func.R, float(sim.kernel.h)
     cp, cv, cg = bud._coef(Fp), bud._coef(Fv), bud._coef(G)
@@ -121,10 +124,10 @@ def main(argv=None):
           f"cLv {res['cLv']:.6f} (residual cD {res['cD']:.5f} cL {res['cL']:.6f})")
     print(f"SPH force sum on it:   cDp {cp[0]:.5f} cDv {cv[0]:.5f} cLp {cp[1]:.6f} cLv {cv[1]:.6f}; "
           f"uniform-pressure sum G ({cg[0]:+.4f}, {cg[1]:+.4f}) per unit p, mean p around the body {pm:.4f}")
-    print(f"gauge (p - p0 G): cDp {cp[0] - a.p0 * cg[0]:.5f} cLp {cp[1] - a.p0 * cg[1]:.6f}; "
+    print(f"gauge (p - pm G): cDp {cp[0] - pm * cg[0]:.5f} cLp {cp[1] - pm * cg[1]:.6f}; "
           f"cD {cp[0] + cv[0]:.5f} ({(cp[0] + cv[0]) / res['cD'] - 1:+.3%}), "
           f"cL {cp[1] + cv[1]:.6f} ({(cp[1] + cv[1]) / res['cL'] - 1:+.2%}), "
-          f"gauge cL {cp[1] - a.p0 * cg[1] + cv[1]:.6f} ({(cp[1] - a.p0 * cg[1] + cv[1]) / res['cL'] - 1:+.2%})")
+          f"gauge cL {cp[1] - pm * cg[1] + cv[1]:.6f} ({(cp[1] - pm * cg[1] + cv[1]) / res['cL'] - 1:+.2%})")
     return dict(fem=res, cp=cp, cv=cv, G=cg)
 
 
@@ -136,13 +139,14 @@ class Functional:
 
     COLS = ("t", "cDp_f", "cLp_f", "cDv_f", "cLv_f", "Gx_f", "Gy_f", "cDp", "cLp", "cDv", "cLv", "Gx", "Gy", "pm_f", "pm")
 
-    def __init__(self, sim, wall, nu, eta, log, period=0.05, p0=0.1, h=0.0025, hfar=0.025, evaluate=None, bud=None):
+    def __init__(self, sim, wall, nu, eta, log, period=0.05, p0=0.1, h=0.0025, hfar=0.025, evaluate=None, bud=None,
+                 slip=0.0):
         reg = wall.params.region
         self.c, self.R = np.asarray(reg.center, float), float(reg.radius)
         if evaluate is None:  # the FEM solution (``evaluate``: any u, p of points (2, n), for the tests)
             args = types.SimpleNamespace(h=h, hfar=hfar, order=2, radius=self.R, cx=float(self.c[0]),
                                          yc=float(self.c[1]), height=0.41, nu=nu, um=0.3, profile=None,
-                                         dx=float(sim.kernel.h), keep=True)
+                                         dx=float(sim.kernel.h), keep=True, slip=slip)
             self.res = _load("cylinder_channel_2d_fem").solve(args)
             evaluate = self.res.pop("evaluator")
         else:
