@@ -261,6 +261,13 @@ def _write_profile(path, prof):
     np.savez(path, **{k: prof[k] / n for k in sums}, **keep)
 
 
+def save_state(path, sim, wall):
+    """The state's x, v, p, rho, m, the cylinder's rows (``solid``, ``w0``..``w1``) and t, to an .npz."""
+    f = sim.fields
+    np.savez(path, x=f["x"], v=f["v"], p=f["p"], rho=f["rho"], m=f["m"], solid=wall._solid,
+             w0=wall.offset, w1=wall.offset + wall.count, t=sim.time)
+
+
 def main():
     from sphframe.analysis.forces import inflow_mean_speed, open_boundary, solid_walls
     from sphframe.scenario.build import build_from_file
@@ -292,6 +299,9 @@ def main():
     ap.add_argument("--functional-period", dest="functional_period", type=float, default=0.05,
                     help="simulated time between two --functional samples (at most one per --every steps)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
+    ap.add_argument("--save-every", dest="save_every", type=float, default=None,
+                    help="with --save S.npz: also write the state at every multiple of this simulated time, to "
+                         "S_t<time>.npz (the flow's development, sample by sample)")
     a = ap.parse_args()
     if a.summary:
         return summary(a.summary, a.lo, a.hi)
@@ -348,6 +358,7 @@ def main():
         orig(s)
 
     wall.after_evaluate = hooked
+    next_save = a.save_every or np.inf
     t0 = time.perf_counter()
     sim.initialise()
     ob = open_boundary(sim)
@@ -361,6 +372,9 @@ def main():
         if "parts" not in rec:
             continue
         Fp, Fv, G, pm = rec.pop("parts")[:4]
+        if a.save and a.save_every and sim.time >= next_save * (1 - 1e-9):
+            save_state(a.save.replace(".npz", f"_t{next_save:g}.npz"), sim, wall)
+            next_save += a.save_every
         fl, tree = fluid_tree(sim, wall)
         if prof is not None and sim.time >= a.lo:
             _profile_fluid(sim, prof, fl, tree)
@@ -376,9 +390,7 @@ def main():
     if prof is not None and prof["n"]:
         _write_profile(a.profile, prof)
     if a.save:
-        f = sim.fields
-        np.savez(a.save, x=f["x"], v=f["v"], p=f["p"], rho=f["rho"], m=f["m"], solid=wall._solid,
-                 w0=wall.offset, w1=wall.offset + wall.count, t=sim.time)
+        save_state(a.save, sim, wall)
     print(f"particles {sim.n}, steps {sim.step}, wall {time.perf_counter() - t0:.0f} s, pushes out of the cylinder "
           f"(penetration: push) {getattr(wall, 'pushed', 0)}")
 
