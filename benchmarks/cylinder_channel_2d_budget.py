@@ -20,7 +20,12 @@ before ``solid_wall`` resets them) and writes one row to ``FILE``:
   grad u at points dx/2 apart on its edges by a first-order weighted least-squares fit to the fluid particles
   within the support (steady flow assumed: the window mean of d/dt of the momentum inside is dropped);
   ``cDcv_f, cDcv_p, cDcv_v``: its momentum-flux, pressure and viscous parts;
-* ``U``: the mean inflow speed through x in [0, 0.1) (``sphframe.analysis.forces.inflow_mean_speed``).
+* ``U``: the mean inflow speed through x in [0, 0.1) (``sphframe.analysis.forces.inflow_mean_speed``);
+* with ``--shift-momentum B``, two more, ``sD, sL``: the momentum that the particle shifting's Taylor correction
+  (:math:`\mathbf{v}_i \mathrel{+}= (\nabla\mathbf{v})_i\,\delta\mathbf{r}_i`) gave the fluid particles within
+  R + B h of the cylinder's centre since the last row, per unit time (:class:`ShiftMomentum`), as coefficients: a
+  momentum source the wall must take up in a steady state, so a part of the wall's force the flow around the body
+  does not make.
 
 All coefficients with the nominal U = 0.2, D = 0.1, rho = 1.  The end state can be kept (``--save S.npz``).
 With ``--profile P.npz`` the run also keeps, from ``--from`` on, the time means of each wall particle's pressure
@@ -261,6 +266,46 @@ def _write_profile(path, prof):
     np.savez(path, **{k: prof[k] / n for k in sums}, **keep)
 
 
+class ShiftMomentum:
+    """The momentum :math:`\sum_i m_i (\nabla\mathbf{v})_i\,\delta\mathbf{r}_i` that ``particle_shifting``'s
+    correction gives the fluid rows within ``R + band h`` of ``center``, accumulated step by step (the host
+    operation ``apply_shifting`` wrapped on this simulation only); :meth:`take` returns it per unit time since the
+    last call.  The shift itself moves mass, not momentum; the correction re-samples v at the new position,
+    which conserves the momentum of a region only where the shift has no divergence (docs/engineering.md,
+    "The shifting's momentum near the body")."""
+
+    def __init__(self, sim, center, R, band):
+        from sphframe.builtin.terms.particle_shifting import shifted_rows
+
+        self.op = next(op for op in sim.host_ops if op.name == "apply_shifting")
+        self.c, self.reach, self.rows = np.asarray(center, float), R + band * float(sim.kernel.h), shifted_rows
+        self.acc, self.t_last = np.zeros(sim.dim), None
+        inner = self.op.after_step
+
+        def after_step(s):
+            self.record(s)
+            inner(s)
+
+        self.op.after_step = after_step
+
+    def record(self, sim):
+        if not self.op.params.correct:
+            return
+        f = sim.fields
+        rows = self.rows(sim)
+        rows = np.arange(sim.n) if rows is None else rows
+        rows = rows[np.linalg.norm(f["x"][rows] - self.c, axis=1) < self.reach]
+        dv = np.einsum("iab,ib->ia", f["shift_grad_v"][rows], f["shift"][rows])
+        self.acc += (f["m"][rows, None] * dv).sum(axis=0)
+
+    def take(self, t):
+        """The accumulated momentum per unit time since the last call (zero at the first), and reset."""
+        out = self.acc / (t - self.t_last) if self.t_last is not None and t > self.t_last else np.zeros_like(self.acc)
+        self.acc[:] = 0.0
+        self.t_last = t
+        return out
+
+
 def save_state(path, sim, wall):
     """The state's x, v, p, rho, m, the cylinder's rows (``solid``, ``w0``..``w1``) and t, to an .npz."""
     f = sim.fields
@@ -299,6 +344,9 @@ def main():
     ap.add_argument("--functional-period", dest="functional_period", type=float, default=0.05,
                     help="simulated time between two --functional samples (at most one per --every steps)")
     ap.add_argument("--save", default=None, help="write the last state (x, v, p, rho, m, the cylinder's rows) to this .npz")
+    ap.add_argument("--shift-momentum", dest="shift_band", type=float, default=None,
+                    help="log sD, sL: the momentum the shifting's correction gives the fluid within R + B h of the "
+                         "cylinder's centre, per unit time (ShiftMomentum)")
     ap.add_argument("--save-every", dest="save_every", type=float, default=None,
                     help="with --save S.npz: also write the state at every multiple of this simulated time, to "
                          "S_t<time>.npz (the flow's development, sample by sample)")
@@ -359,11 +407,18 @@ def main():
 
     wall.after_evaluate = hooked
     next_save = a.save_every or np.inf
+    cols = list(COLS)
+    shift = None
+    if a.shift_band is not None:
+        x0 = sim.fields["x"][wall.offset:wall.offset + wall.count]
+        c = x0.mean(axis=0)
+        shift = ShiftMomentum(sim, c, float(np.hypot(*(x0 - c).T).max() + dx / 2), a.shift_band)
+        cols += ["sD", "sL"]
     t0 = time.perf_counter()
     sim.initialise()
     ob = open_boundary(sim)
     with open(a.log, "w") as fh:
-        fh.write("# " + ",".join(COLS) + "\n")
+        fh.write("# " + ",".join(cols) + "\n")
     while sim.time < a.end * (1 - 1e-12):
         if a.every > 1:
             sim.run(end_time=a.end, max_steps=a.every - 1)
@@ -385,6 +440,8 @@ def main():
         row = [sim.time, *_coef(wall.force), *_coef(Fp), *_coef(Fv), *_coef(G), pm, *_coef(Fcv),
                _coef(cv["f"])[0], _coef(cv["p"])[0], _coef(cv["v"])[0], inflow_mean_speed(sim, ob),
                time.perf_counter() - t0]
+        if shift is not None:
+            row += list(_coef(shift.take(sim.time)))
         with open(a.log, "a") as fh:
             fh.write(",".join(f"{v:.6g}" for v in row) + "\n")
     if prof is not None and prof["n"]:
