@@ -182,6 +182,11 @@ class ParticleShifting(_Shifting, Term):
 
     with the difference-form SPH gradients of v and rho (the correction, on by default, is the
     first-order Taylor expansion of Lind et al.; ``correct: false`` only moves the particles).
+    The correction re-samples v at the new position: it conserves the momentum of a region only where
+    the shift has no divergence, which next to a wall it has (measured: it takes 1.8 % of the cylinder
+    benchmark's drag out of the fluid within 3 h of the body at D/14.9, 3.6 % at D/10;
+    docs/engineering.md, "The flow around the body against the FEM"); ``correct: false`` conserves
+    momentum exactly.
     The displacement is computed in the last evaluation of the step (at the new positions) and
     applied after the step; the rates of that evaluation (at the unshifted positions) are reused at
     the start of the next step, an error of the order of the shift.  Defaults: ``R = 0.2``, ``n = 4``
