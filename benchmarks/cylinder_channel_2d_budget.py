@@ -271,13 +271,15 @@ class ShiftMomentum:
     correction gives the fluid rows within ``R + band h`` of ``center``, accumulated step by step (the host
     operation ``apply_shifting`` wrapped on this simulation only); :meth:`take` returns it per unit time since the
     last call.  The shift itself moves mass, not momentum; the correction re-samples v at the new position,
-    which conserves the momentum of a region only where the shift has no divergence (docs/engineering.md,
-    "The shifting's momentum near the body")."""
+    which does not conserve a region's momentum (docs/engineering.md, "The flow around the body against the
+    FEM, and the shifting's momentum near the wall")."""
 
     def __init__(self, sim, center, R, band):
         from sphframe.builtin.terms.particle_shifting import shifted_rows
 
-        self.op = next(op for op in sim.host_ops if op.name == "apply_shifting")
+        self.op = next((op for op in sim.host_ops if op.name == "apply_shifting"), None)
+        if self.op is None:
+            raise SystemExit("--shift-momentum: the scene has no particle_shifting term")
         self.c, self.reach, self.rows = np.asarray(center, float), R + band * float(sim.kernel.h), shifted_rows
         self.acc, self.t_last = np.zeros(sim.dim), None
         inner = self.op.after_step
@@ -364,6 +366,8 @@ def main():
         return None
     if not a.log:
         ap.error("give --log FILE (or --summary FILE)")
+    if a.save_every and not (a.save and a.save.endswith(".npz")):
+        ap.error("--save-every needs --save S.npz (the states go to S_t<time>.npz)")
     sim = build_from_file(a.scenario, a.set)
     wall = solid_walls(sim)[a.group]
     visc = next(t for t in sim.terms if t.name == "morris_viscosity")

@@ -16,7 +16,8 @@ change of an effective viscosity (5 % x s), q the share of that slip, k the shar
 lift's factor about 1 - 0.2 k, by the FEM's response).  Printed for each region with the standard errors of the
 fit (the residual's scatter; one snapshot, so not the sample-to-sample scatter), and the first layers' tangential
 speed against the FEM's on the cylinder's front shoulders (30-90 degrees from the front stagnation point), layer
-by layer.  docs/engineering.md, "The flow near the body against the FEM" (session 16).
+by layer.  docs/engineering.md, "The flow around the body against the FEM, and the shifting's momentum near the
+wall" (session 16).
 """
 from __future__ import annotations
 

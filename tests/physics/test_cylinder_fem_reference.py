@@ -54,6 +54,8 @@ def test_navier_slip_holds_on_the_cylinder_and_lowers_the_drag(no_slip):
     b = 0.002
     r = _solve(slip=b, h=0.004)  # finer: the probes see straight-sided cells, sagitta h^2 / 8R
     assert r["cD"] < no_slip["cD"] - 0.05
+    # the force from the volume residual (without the slip form) is the slipping surface's traction
+    assert abs(r["cDp"] + r["cDv"] - r["cD"]) < 0.005 * r["cD"]
     ev = r["evaluator"]
     th = np.linspace(1.3, 2.7, 8)  # the upper front quarter: attached flow, away from the stagnation point
     n = np.stack([np.cos(th), np.sin(th)])

@@ -182,9 +182,9 @@ class ParticleShifting(_Shifting, Term):
 
     with the difference-form SPH gradients of v and rho (the correction, on by default, is the
     first-order Taylor expansion of Lind et al.; ``correct: false`` only moves the particles).
-    The correction re-samples v at the new position: it conserves the momentum of a region only where
-    the shift has no divergence, which next to a wall it has (measured: it takes 1.8 % of the cylinder
-    benchmark's drag out of the fluid within 3 h of the body at D/14.9, 3.6 % at D/10;
+    The correction re-samples v at the new position and does not conserve momentum locally (measured:
+    it moves x-momentum from the fluid farther out into the fluid within 3 h of the cylinder benchmark's
+    body, 1.8 % of its drag at D/14.9, 3.6 % at D/10, while over every row it changes little;
     docs/engineering.md, "The flow around the body against the FEM"); ``correct: false`` conserves
     momentum exactly.
     The displacement is computed in the last evaluation of the step (at the new positions) and
