@@ -12,11 +12,16 @@ class FakeSolutions:
     def __init__(self):
         self.forces = {self.key(0.2): np.array([5.5, 0.01]), self.key(0.2, nu=1e-3 * (1 + 0.05)): np.array([5.6, 0.012]),
                        self.key(0.2, slip=0.01 * 0.085): np.array([5.4, 0.009]), self.key(0.201): np.array([5.5, 0.008])}
+        # the mirror scene (the cylinder at 0.41 - y_c): the same drags, the lifts reversed
+        self.forces.update({(round(0.41 - k[0], 6), *k[1:]): f * [1, -1] for k, f in list(self.forces.items())})
 
     def key(self, yc, nu=None, slip=0.0):
         return (round(yc, 6), nu or self.nu, slip)
 
     def u(self, pts, yc, nu=None, slip=0.0):
+        if yc > 0.205:  # the mirror image of the scene's field
+            f = self.u(np.stack([pts[0], 0.41 - pts[1]]), round(0.41 - yc, 6), nu, slip)
+            return np.stack([f[0], -f[1]])
         x, y = pts
         base = np.stack([0.3 + 0.1 * np.sin(7 * y) * np.cos(3 * x), 0.05 * np.cos(5 * x + y)])
         if nu is not None and nu != self.nu:
@@ -28,7 +33,7 @@ class FakeSolutions:
         return base
 
 
-def _state(tmp_path, coef, noise=0.0):
+def _state(tmp_path, coef, noise=0.0, mirror=False):
     rng = np.random.default_rng(3)
     dx = 0.01
     g = np.mgrid[0.005:0.7:dx, 0.005:0.41:dx].reshape(2, -1).T
@@ -42,7 +47,9 @@ def _state(tmp_path, coef, noise=0.0):
     v = u0 * (1 + coef["a"]) + coef["s"] * (s.u(x.T, 0.2, nu=1.05e-3) - u0) + coef["q"] * (s.u(x.T, 0.2, slip=1.0) - u0) \
         + coef["k"] * (s.u(x.T, 0.201) - u0)
     v = v.T + noise * rng.standard_normal(x.shape)
-    p = tmp_path / "state.npz"
+    if mirror:
+        x, v = x * [1, -1] + [0, 0.41], v * [1, -1]
+    p = tmp_path / ("mirror.npz" if mirror else "state.npz")
     np.savez(p, x=x, v=v, p=np.zeros(len(x)), rho=np.ones(len(x)), m=np.full(len(x), dx * dx),
              solid=np.r_[np.zeros(len(fluid), bool), np.ones(len(wall), bool)], w0=len(fluid), w1=len(x), t=5.0)
     return p
@@ -102,3 +109,16 @@ def test_shift_momentum_is_the_momentum_the_shift_correction_adds(bench):
     assert np.linalg.norm(added) > 0
     np.testing.assert_allclose(everywhere.take(sim.time + 0.5), added / 0.5, rtol=1e-12, atol=1e-15)
     assert np.all(nowhere.acc == 0.0)
+
+
+def test_the_mirror_scene_reads_as_the_scene(tmp_path, bench):
+    """The mirror state (the cylinder at y = 0.21, every position and v_y reflected) against the mirror's FEM
+    fields: the same coefficients, and the force of the fitted flow with the lift in the scene's sign."""
+    ff = bench("cylinder_channel_2d_flow_fit")
+    coef = dict(a=0.004, s=0.3, q=0.6, k=-0.5)
+    scene = ff.analyse(str(_state(tmp_path, coef)), FakeSolutions(), dx=0.01)
+    mirror = ff.analyse(str(_state(tmp_path, coef, mirror=True)), FakeSolutions(), dx=0.01)
+    for name in (n for n in scene if n != "layers"):
+        for key in ("a", "s", "q", "k", "cD", "cL"):
+            assert abs(mirror[name][key] - scene[name][key]) < 1e-8, (name, key)
+        assert scene[name]["cL"] > 0
