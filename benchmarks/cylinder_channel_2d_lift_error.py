@@ -3,6 +3,7 @@
 
     python benchmarks/cylinder_channel_2d_lift_error.py LOG [LOG ...] [--from 3] [--to 6] [--col cL]
     python benchmarks/cylinder_channel_2d_lift_error.py LOG --mirror MIRROR_LOG [--from 3] [--to 12]
+    python benchmarks/cylinder_channel_2d_lift_error.py --pairs SCENE MIRROR [SCENE MIRROR ...] [--from 6]
 
 The lift is 0.2 % of the drag (reference c_L = 0.010618 against c_D = 5.57953) and the SPH force carries an
 acoustic noise of several times c_L (sd 0.07 at D/10), so the window mean of c_L needs an honest error bar.
@@ -23,6 +24,9 @@ minus the scene's) it reports, after each log on its own, the *antithetic* pair 
 symmetric), the mirror's samples interpolated linearly onto the scene's times, with the same statistics.  A part
 of the error that is odd in y (the same in both runs but of opposite sign in the lift) cancels in it; the runs'
 own noise, independent once they part (after t ~ 1), averages down as from two runs.
+
+With ``--pairs`` it pools several such pairs (each over [--from, min(--to, its end)]): the mean and standard
+error of all their 1 s antithetic block means, and the pairs' means weighted by their windows' lengths.
 
 Reference values: c_L = 0.010618 (bounds 0.0104-0.0110), c_D = 5.57953.
 """
@@ -103,15 +107,48 @@ def report(path, lo, hi, col, p0, D=None):
               f"c_D {D['cD'][w].mean():.4f} ({(D['cD'][w].mean() / CD_REF - 1) * 100:+.2f} %)")
 
 
+def pool(pairs, lo, hi, col="cL"):
+    """Several antithetic pairs pooled: every pair's whole 1 s block means of ``col`` over [lo, min(hi, its end)]
+    (see :func:`antithetic`), their mean and standard error, and the pairs' window means weighted by the
+    windows' lengths; also returned per pair (path, window end, mean)."""
+    per, allb = [], []
+    for scene, mirror in pairs:
+        M = load(mirror)
+        A = antithetic(load(scene), M)
+        t = A["t"]
+        top = min(float(t[-1]), float(M["t"][-1]), np.inf if hi is None else hi)
+        if top < lo + 1:
+            continue
+        w = (t >= lo) & (t <= top)
+        allb.extend(blocks(t[w], A[col][w], lo, lo + np.floor(top - lo + 1e-9), 1.0))  # whole 1 s blocks only
+        per.append((scene, top, float(A[col][w].mean())))
+    b = np.array(allb)
+    lengths = np.array([top - lo for _, top, _ in per])
+    weighted = float(np.sum(lengths * [m for *_, m in per]) / lengths.sum())
+    return dict(mean=float(b.mean()), se=float(b.std(ddof=1) / np.sqrt(len(b))), n=len(b), weighted=weighted, per=per)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("logs", nargs="+")
+    ap.add_argument("logs", nargs="*")
+    ap.add_argument("--pairs", nargs="+", help="SCENE MIRROR [SCENE MIRROR ...]: pool these antithetic pairs")
     ap.add_argument("--from", dest="lo", type=float, default=3.0)
     ap.add_argument("--to", dest="hi", type=float, default=None)
     ap.add_argument("--col", default="cL")
     ap.add_argument("--p0", type=float, default=0.1, help="the pressure taken off in 'cL - p0 Gy'")
     ap.add_argument("--mirror", default=None, help="the log of the mirror-image run: also report the antithetic pair")
     a = ap.parse_args()
+    if a.pairs:
+        if len(a.pairs) % 2:
+            ap.error("--pairs takes SCENE MIRROR pairs")
+        r = pool(list(zip(a.pairs[::2], a.pairs[1::2])), a.lo, a.hi, a.col)
+        for scene, top, m in r["per"]:
+            print(f"{scene}: [{a.lo:g}, {top:.1f}] {a.col} {m:+.5f}")
+        print(f"{len(r['per'])} pairs: 1 s pair blocks n {r['n']}, mean {r['mean']:.5f} +- {r['se']:.5f}; "
+              f"window-weighted mean {r['weighted']:.5f}")
+        return
+    if not a.logs:
+        ap.error("give LOG [LOG ...] or --pairs")
     for p in a.logs:
         report(p, a.lo, a.hi, a.col, a.p0)
     if a.mirror:

@@ -74,3 +74,31 @@ def test_antithetic_pair_cancels_the_part_common_to_a_scene_and_its_mirror(bench
     s = {"t": t, "cL": rng.normal(0.0, 1.0, t.size)}
     m = {"t": t, "cL": rng.normal(0.0, 1.0, t.size)}
     assert abs(np.std(le.antithetic(s, m)["cL"]) * np.sqrt(2) - 1) < 0.05
+
+
+def test_pooled_pairs_against_a_naive_pooling(bench, tmp_path):
+    """lift_error --pairs (``pool``): the 1 s antithetic block means of every pair over [lo, its end], their mean and
+    standard error, the window-weighted mean of the pairs' means; a pair shorter than lo + 1 is left out."""
+    le = bench("cylinder_channel_2d_lift_error")
+    rng = np.random.default_rng(5)
+    pairs, blocks, means, lengths = [], [], [], []
+    for k, end in enumerate((9.0, 12.0, 6.5)):
+        t = np.arange(0.0, end + 1e-9, 0.01)
+        lift = 0.011 + 0.002 * k + 0.01 * rng.standard_normal(t.size)
+        paths = []
+        for name, sign in (("scene", 1.0), ("mirror", -1.0)):
+            p = tmp_path / f"{name}{k}.log"
+            np.savetxt(p, np.column_stack([t, sign * lift]), delimiter=",", header="t,cL", comments="# ")
+            paths.append(str(p))
+        pairs.append(tuple(paths))
+        if end < 7.0:
+            continue  # shorter than lo + 1 with lo = 6
+        w = (t >= 6.0) & (t <= end)
+        means.append(lift[w].mean())
+        lengths.append(end - 6.0)
+        blocks += [lift[(t >= a) & (t < a + 1)].mean() for a in np.arange(6.0, end - 1 + 1e-9, 1.0)]
+    r = le.pool(pairs, 6.0, None)
+    assert len(r["per"]) == 2 and r["n"] == len(blocks)
+    assert abs(r["mean"] - np.mean(blocks)) < 1e-12
+    assert abs(r["se"] - np.std(blocks, ddof=1) / np.sqrt(len(blocks))) < 1e-12
+    assert abs(r["weighted"] - np.dot(lengths, means) / np.sum(lengths)) < 1e-12
