@@ -99,7 +99,7 @@ def load_state(path, dx=None):
     w0, w1 = int(z["w0"]), int(z["w1"])
     c = x[w0:w1].mean(axis=0)
     if dx is None:
-        dx = float(np.sqrt(np.median(z["m"][:w0]) / 1.0))  # rho0 = 1: the fluid's m is dx^2
+        dx = float(np.sqrt(np.median(z["m"][:w0])))  # rho0 = 1: the fluid's m is dx^2
     ids = np.arange(len(x))
     fluid = ((x[:, 0] > 0) & (x[:, 0] < 2.2) & (x[:, 1] > 0.5 * dx) & (x[:, 1] < H - 0.5 * dx)
              & ((ids < w0) | (ids >= w1)))
