@@ -275,12 +275,13 @@ class ShiftMomentum:
     FEM, and the shifting's momentum near the wall")."""
 
     def __init__(self, sim, center, R, band):
-        from sphframe.builtin.terms.particle_shifting import shifted_rows
+        from sphframe.builtin.terms.particle_shifting import corrects_velocity, shifted_rows
 
         self.op = next((op for op in sim.host_ops if op.name == "apply_shifting"), None)
         if self.op is None:
             raise SystemExit("--shift-momentum: the scene has no particle_shifting term")
         self.c, self.reach, self.rows = np.asarray(center, float), R + band * float(sim.kernel.h), shifted_rows
+        self.active = corrects_velocity(self.op.params.correct)
         self.acc, self.t_last = np.zeros(sim.dim), None
         inner = self.op.after_step
 
@@ -291,7 +292,7 @@ class ShiftMomentum:
         self.op.after_step = after_step
 
     def record(self, sim):
-        if not self.op.params.correct:
+        if not self.active:
             return
         f = sim.fields
         rows = self.rows(sim)

@@ -109,6 +109,7 @@ def report(path, lo, hi, col, p0, D=None):
 
 def pool(pairs, lo, hi, col="cL"):
     """Several antithetic pairs pooled: every pair's whole 1 s block means of ``col`` over [lo, min(hi, its end)]
+    (a block that the log misses by at most two rows at its end, as a run to t = 9 ending at 8.997, counts)
     (see :func:`antithetic`), their mean and standard error, and the pairs' window means weighted by the
     windows' lengths; also returned per pair (path, window end, mean)."""
     per, allb = [], []
@@ -120,7 +121,8 @@ def pool(pairs, lo, hi, col="cL"):
         if top < lo + 1:
             continue
         w = (t >= lo) & (t <= top)
-        allb.extend(blocks(t[w], A[col][w], lo, lo + np.floor(top - lo + 1e-9), 1.0))  # whole 1 s blocks only
+        slack = 2.0 * float(np.median(np.diff(t)))  # a run ends within a log row of its end time: that block counts
+        allb.extend(blocks(t[w], A[col][w], lo, lo + np.floor(top - lo + slack), 1.0))  # whole 1 s blocks only
         per.append((scene, top, float(A[col][w].mean())))
     b = np.array(allb)
     lengths = np.array([top - lo for _, top, _ in per])

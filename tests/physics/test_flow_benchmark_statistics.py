@@ -102,3 +102,17 @@ def test_pooled_pairs_against_a_naive_pooling(bench, tmp_path):
     assert abs(r["mean"] - np.mean(blocks)) < 1e-12
     assert abs(r["se"] - np.std(blocks, ddof=1) / np.sqrt(len(blocks))) < 1e-12
     assert abs(r["weighted"] - np.dot(lengths, means) / np.sum(lengths)) < 1e-12
+
+
+def test_pooling_counts_the_last_block_of_a_log_that_stops_a_row_short(bench, tmp_path):
+    """A run to t = 9 logs its last row at 8.995 (rows every 0.005 s): its block [8, 9) is whole and counts."""
+    le = bench("cylinder_channel_2d_lift_error")
+    t = np.arange(0.0, 8.996, 0.005)
+    lift = np.where(t >= 8.0, 0.05, 0.01)
+    paths = []
+    for name, sign in (("scene", 1.0), ("mirror", -1.0)):
+        paths.append(str(tmp_path / f"{name}.log"))
+        np.savetxt(paths[-1], np.column_stack([t, sign * lift]), delimiter=",", header="t,cL", comments="# ")
+    r = le.pool([tuple(paths)], 6.0, 9.0)
+    assert r["n"] == 3
+    assert abs(r["mean"] - (0.01 + 0.01 + 0.05) / 3) < 1e-12

@@ -100,6 +100,20 @@ def test_apply_shift_moves_and_carries_the_state():
     np.testing.assert_allclose(h["x"], g["x"] + g["shift"])
     np.testing.assert_array_equal(h["v"], g["v"])
     np.testing.assert_array_equal(h["rho"], g["rho"])
+    d = {key: a.copy() for key, a in g.items()}
+    apply_shift(d, correct="density")
+    np.testing.assert_allclose(d["x"], g["x"] + g["shift"])
+    np.testing.assert_array_equal(d["v"], g["v"])
+    np.testing.assert_allclose(d["rho"], f["rho"])
+
+
+def test_the_density_only_correction_is_a_valid_setting_and_no_other_string_is():
+    from pydantic import ValidationError
+
+    assert ParticleShifting.Params(dp=0.05, correct="density").correct == "density"
+    assert ParticleShifting.Params(dp=0.05, correct=False).correct is False
+    with pytest.raises(ValidationError):
+        ParticleShifting.Params(dp=0.05, correct="velocity")
 
 
 def test_needs_a_spacing():
@@ -141,6 +155,26 @@ def test_disordered_lattice_relaxes_and_mass_is_kept():
     assert sim.fields["m"].sum() == m0
     assert np.all((sim.fields["x"] >= 0) & (sim.fields["x"] < 1))
     assert "term:apply_shifting" in sim.compiled_terms and "term:shifting_displacement" in sim.compiled_terms
+
+
+@pytest.mark.parametrize("correct", ["density", False])
+def test_a_shift_without_the_velocity_correction_conserves_momentum(correct):
+    """A perturbed Taylor-Green vortex (periodic, pair forces only): with ``correct: density`` or ``false`` the
+    total momentum stays at round-off over 100 steps of shifting; with the default velocity correction it
+    does not (the correction re-samples v; the contrast is what makes the first check mean something)."""
+    extra = ["particles.0.initial_condition.perturbation=0.2", "terms.3={name: particle_shifting}"]
+
+    def drift(c):
+        sim = _tg(16, 1.0, *extra, f"terms.3.correct={c}")
+        f = sim.fields
+        p0 = (f["m"][:, None] * f["v"]).sum(axis=0)
+        sim.run(max_steps=100)
+        p1 = (f["m"][:, None] * f["v"]).sum(axis=0)
+        return np.abs(p1 - p0).max() / (f["m"].sum() * np.abs(f["v"]).max())
+
+    conserved, default = drift("density" if correct else "false"), drift("true")
+    assert conserved < 1e-12, conserved
+    assert default > 1e3 * max(conserved, 1e-15), (default, conserved)
 
 
 def test_shift_moves_only_the_fluid_domain():

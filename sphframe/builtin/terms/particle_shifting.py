@@ -1,7 +1,7 @@
 """Fickian particle shifting (Lind et al. 2012; the anti-clumping term of Sun et al. 2017)."""
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
@@ -57,8 +57,9 @@ class ParticleShiftingParams(Params):
     dp: float | None = Field(None, gt=0, description="particle spacing for W(dp) (default: that of the initial "
                              "conditions)", json_schema_extra={"units": "length"})
     max_shift: float = Field(0.1, gt=0, description="cap on the length of one shift, in units of h (a safeguard)")
-    correct: bool = Field(True, description="correct v and rho to the shifted position by a first-order Taylor "
-                          "expansion (Lind et al. 2012)")
+    correct: bool | Literal["density"] = Field(
+        True, description="carry the state to the shifted position by a first-order Taylor expansion (Lind et al. "
+        "2012): true corrects v and rho, 'density' only rho (momentum is then conserved exactly), false neither")
 
 
 def _constants(params, context):
@@ -117,8 +118,8 @@ class ShiftingDisplacement(_Shifting, Term):
 class _ApplyShift(Term):
     """Host-side part of :class:`ParticleShifting`: after each step
     :math:`\\mathbf{x}_i \\mathrel{+}= \\delta\\mathbf{r}_i`, and with ``correct``
-    :math:`\\mathbf{v}_i \\mathrel{+}= (\\nabla\\mathbf{v})_i\\,\\delta\\mathbf{r}_i`,
-    :math:`\\rho_i \\mathrel{+}= (\\nabla\\rho)_i\\cdot\\delta\\mathbf{r}_i`.
+    :math:`\\mathbf{v}_i \\mathrel{+}= (\\nabla\\mathbf{v})_i\\,\\delta\\mathbf{r}_i` (not with
+    ``correct: density``), :math:`\\rho_i \\mathrel{+}= (\\nabla\\rho)_i\\cdot\\delta\\mathbf{r}_i`.
     Reference: Lind, Xu, Stansby & Rogers (2012) JCP 231, 1499, eq. (16)."""
 
     name: ClassVar[str] = "apply_shifting"
@@ -154,13 +155,19 @@ def shifted_rows(sim):
     return None if mask is None else np.nonzero(mask)[0]
 
 
-def apply_shift(f: dict, correct: bool, rows=None) -> None:
-    """Move the particles by ``shift`` and (``correct``) carry v and rho along to first order; ``rows``:
-    only those (default: all)."""
+def corrects_velocity(correct) -> bool:
+    """Whether the shift's ``correct`` setting carries v along (true; not 'density' or false)."""
+    return correct is True
+
+
+def apply_shift(f: dict, correct, rows=None) -> None:
+    """Move the particles by ``shift`` and carry the state along to first order: with ``correct`` true v and
+    rho, with 'density' rho only, with false neither; ``rows``: only those (default: all)."""
     r = slice(None) if rows is None else rows
     dr = f["shift"][r]
-    if correct:
+    if corrects_velocity(correct):
         f["v"][r] += np.einsum("iab,ib->ia", f["shift_grad_v"][r], dr)
+    if correct:
         f["rho"][r] += np.einsum("ia,ia->i", f["shift_grad_rho"][r], dr)
     f["x"][r] += dr
 
@@ -181,12 +188,13 @@ class ParticleShifting(_Shifting, Term):
         \\rho_i \\leftarrow \\rho_i + (\\nabla\\rho)_i\\cdot\\delta\\mathbf{r}_i
 
     with the difference-form SPH gradients of v and rho (the correction, on by default, is the
-    first-order Taylor expansion of Lind et al.; ``correct: false`` only moves the particles).
+    first-order Taylor expansion of Lind et al.; ``correct: density`` carries rho only, ``correct: false``
+    only moves the particles).
     The correction re-samples v at the new position and does not conserve momentum locally (measured:
     it moves x-momentum from the fluid farther out into the fluid within 3 h of the cylinder benchmark's
     body, 1.8 % of its drag at D/14.9, 3.6 % at D/10, while over every row it changes little;
-    docs/engineering.md, "The flow around the body against the FEM"); ``correct: false`` conserves
-    momentum exactly.
+    docs/engineering.md, "The flow around the body against the FEM"); ``correct: density`` and
+    ``correct: false`` conserve momentum exactly (each particle keeps its m and v).
     The displacement is computed in the last evaluation of the step (at the new positions) and
     applied after the step; the rates of that evaluation (at the unshifted positions) are reused at
     the start of the next step, an error of the order of the shift.  Defaults: ``R = 0.2``, ``n = 4``
