@@ -109,9 +109,10 @@ def report(path, lo, hi, col, p0, D=None):
 
 def pool(pairs, lo, hi, col="cL"):
     """Several antithetic pairs pooled: every pair's whole 1 s block means of ``col`` over [lo, min(hi, its end)]
-    (a block that the log misses by at most two rows at its end, as a run to t = 9 ending at 8.997, counts)
-    (see :func:`antithetic`), their mean and standard error, and the pairs' window means weighted by the
-    windows' lengths; also returned per pair (path, window end, mean)."""
+    (see :func:`antithetic`; a block that the log misses by at most two rows at its end, as a run to t = 9 ending
+    at 8.997, counts), their mean and standard error; the pairs' window means weighted by the windows' lengths;
+    and, the pairs taken as independent realisations, their window means equally weighted with the error from
+    their spread (``pairs_mean``, ``pairs_se``); also returned per pair (path, window end, mean)."""
     per, allb = [], []
     for scene, mirror in pairs:
         M = load(mirror)
@@ -126,8 +127,11 @@ def pool(pairs, lo, hi, col="cL"):
         per.append((scene, top, float(A[col][w].mean())))
     b = np.array(allb)
     lengths = np.array([top - lo for _, top, _ in per])
-    weighted = float(np.sum(lengths * [m for *_, m in per]) / lengths.sum())
-    return dict(mean=float(b.mean()), se=float(b.std(ddof=1) / np.sqrt(len(b))), n=len(b), weighted=weighted, per=per)
+    means = np.array([m for *_, m in per])
+    weighted = float(np.sum(lengths * means) / lengths.sum())
+    spread = float(means.std(ddof=1) / np.sqrt(len(means))) if len(means) > 1 else float("nan")
+    return dict(mean=float(b.mean()), se=float(b.std(ddof=1) / np.sqrt(len(b))), n=len(b), weighted=weighted, per=per,
+                pairs_mean=float(means.mean()), pairs_se=spread)
 
 
 def main():
@@ -147,7 +151,8 @@ def main():
         for scene, top, m in r["per"]:
             print(f"{scene}: [{a.lo:g}, {top:.1f}] {a.col} {m:+.5f}")
         print(f"{len(r['per'])} pairs: 1 s pair blocks n {r['n']}, mean {r['mean']:.5f} +- {r['se']:.5f}; "
-              f"window-weighted mean {r['weighted']:.5f}")
+              f"window-weighted mean {r['weighted']:.5f}; the pairs' means, equally weighted, {r['pairs_mean']:.5f} "
+              f"+- {r['pairs_se']:.5f} (from their spread)")
         return
     if not a.logs:
         ap.error("give LOG [LOG ...] or --pairs")

@@ -102,6 +102,8 @@ def test_pooled_pairs_against_a_naive_pooling(bench, tmp_path):
     assert abs(r["mean"] - np.mean(blocks)) < 1e-12
     assert abs(r["se"] - np.std(blocks, ddof=1) / np.sqrt(len(blocks))) < 1e-12
     assert abs(r["weighted"] - np.dot(lengths, means) / np.sum(lengths)) < 1e-12
+    assert abs(r["pairs_mean"] - np.mean(means)) < 1e-12
+    assert abs(r["pairs_se"] - np.std(means, ddof=1) / np.sqrt(2)) < 1e-12
 
 
 def test_pooling_counts_the_last_block_of_a_log_that_stops_a_row_short(bench, tmp_path):
