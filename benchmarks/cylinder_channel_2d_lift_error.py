@@ -123,15 +123,30 @@ def pool(pairs, lo, hi, col="cL"):
             continue
         w = (t >= lo) & (t <= top)
         slack = 2.0 * float(np.median(np.diff(t)))  # a run ends within a log row of its end time: that block counts
-        allb.extend(blocks(t[w], A[col][w], lo, lo + np.floor(top - lo + slack), 1.0))  # whole 1 s blocks only
+        allb.append(blocks(t[w], A[col][w], lo, lo + np.floor(top - lo + slack), 1.0))  # whole 1 s blocks only
         per.append((scene, top, float(A[col][w].mean())))
-    b = np.array(allb)
+    f_ratio = between_within(allb)
+    b = np.concatenate(allb)
     lengths = np.array([top - lo for _, top, _ in per])
     means = np.array([m for *_, m in per])
     weighted = float(np.sum(lengths * means) / lengths.sum())
     spread = float(means.std(ddof=1) / np.sqrt(len(means))) if len(means) > 1 else float("nan")
     return dict(mean=float(b.mean()), se=float(b.std(ddof=1) / np.sqrt(len(b))), n=len(b), weighted=weighted, per=per,
-                pairs_mean=float(means.mean()), pairs_se=spread)
+                pairs_mean=float(means.mean()), pairs_se=spread, f_ratio=f_ratio)
+
+
+def between_within(groups):
+    """One-way analysis of variance of the pairs' 1 s blocks: (F, dof between, dof within), F the spread of the
+    pairs' block means about their common mean over what the blocks' scatter within the pairs predicts
+    (F near 1: the pairs differ as their blocks say; F well above 1: each realisation has a lift of its own that
+    outlasts its window).  Pairs with one block count in the mean only."""
+    k, n = len(groups), np.array([len(g) for g in groups])
+    if k < 2 or (n - 1).sum() < 1:
+        return (float("nan"), k - 1, int((n - 1).sum()))
+    grand = np.concatenate(groups).mean()
+    between = sum(len(g) * (g.mean() - grand) ** 2 for g in groups) / (k - 1)
+    within = sum(((g - g.mean()) ** 2).sum() for g in groups) / (n - 1).sum()
+    return (float(between / within), k - 1, int((n - 1).sum()))
 
 
 def main():
@@ -152,7 +167,8 @@ def main():
             print(f"{scene}: [{a.lo:g}, {top:.1f}] {a.col} {m:+.5f}")
         print(f"{len(r['per'])} pairs: 1 s pair blocks n {r['n']}, mean {r['mean']:.5f} +- {r['se']:.5f}; "
               f"window-weighted mean {r['weighted']:.5f}; the pairs' means, equally weighted, {r['pairs_mean']:.5f} "
-              f"+- {r['pairs_se']:.5f} (from their spread)")
+              f"+- {r['pairs_se']:.5f} (from their spread); between/within pairs F = {r['f_ratio'][0]:.2f} "
+              f"(dof {r['f_ratio'][1]}, {r['f_ratio'][2]})")
         return
     if not a.logs:
         ap.error("give LOG [LOG ...] or --pairs")

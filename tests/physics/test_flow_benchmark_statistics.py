@@ -118,3 +118,19 @@ def test_pooling_counts_the_last_block_of_a_log_that_stops_a_row_short(bench, tm
     r = le.pool([tuple(paths)], 6.0, 9.0)
     assert r["n"] == 3
     assert abs(r["mean"] - (0.01 + 0.01 + 0.05) / 3) < 1e-12
+
+
+def test_between_within_pairs_against_a_naive_anova(bench):
+    """The F ratio of the pairs' 1 s blocks: between-pair mean square over within-pair mean square; near 1 for
+    pairs drawn alike, far above 1 when each pair has its own offset."""
+    le = bench("cylinder_channel_2d_lift_error")
+    rng = np.random.default_rng(11)
+    groups = [rng.normal(0.011, 0.002, n) for n in (6, 6, 18, 3)]
+    F, d1, d2 = le.between_within(groups)
+    allv = np.concatenate(groups)
+    ssb = sum(len(g) * (g.mean() - allv.mean()) ** 2 for g in groups)
+    ssw = sum(((g - g.mean()) ** 2).sum() for g in groups)
+    assert (d1, d2) == (3, len(allv) - 4)
+    assert abs(F - (ssb / 3) / (ssw / d2)) < 1e-12
+    offset = [g + 0.004 * k for k, g in enumerate(groups)]
+    assert le.between_within(offset)[0] > 10 * max(F, 1.0)
