@@ -9,7 +9,6 @@ import pathlib
 import numpy as np
 import pytest
 
-from sphframe.analysis.errors import taylor_green_errors
 from sphframe.builtin.terms.particle_shifting import ParticleShifting, ShiftingDisplacement, apply_shift
 from sphframe.registry import default_registry
 from sphframe.scenario.build import build_from_file
