@@ -68,7 +68,8 @@ def se_tau(t, y):
 
 def antithetic(scene: dict, mirror: dict) -> dict:
     """The antithetic pair of a scene's log and its mirror image's, on the scene's times: ``cL``-like columns
-    (name starting ``cL``, and ``Gy``: odd under y -> -y) as (a - b) / 2, every other column as (a + b) / 2; the
+    (name starting ``cL``, ``Gy`` and the shift correction's ``sL``: odd under y -> -y) as (a - b) / 2, every other
+    column as (a + b) / 2; the
     mirror's samples interpolated linearly onto the scene's times (they differ where the runs' steps differ)."""
     t = scene["t"]
     out = {"t": t}
@@ -76,7 +77,7 @@ def antithetic(scene: dict, mirror: dict) -> dict:
         if c == "t" or c not in mirror:
             continue
         b = np.interp(t, mirror["t"], mirror[c])
-        out[c] = 0.5 * (a - b) if (c.startswith("cL") or c == "Gy") else 0.5 * (a + b)
+        out[c] = 0.5 * (a - b) if (c.startswith("cL") or c in ("Gy", "sL")) else 0.5 * (a + b)
     return out
 
 

@@ -67,9 +67,12 @@ def test_antithetic_pair_cancels_the_part_common_to_a_scene_and_its_mirror(bench
     assert np.allclose(anti["cD"][1:], scene["cD"][1:], rtol=0, atol=1e-6)
     assert np.allclose(anti["Gy"], 0.0, atol=1e-15)
     # an exact mirror image (same times): the pair is the scene itself, bit for bit in the lift
-    exact = {"t": t, "cL": -scene["cL"], "cD": scene["cD"].copy(), "Gy": -scene["Gy"]}
+    scene["sL"], scene["sD"] = 0.3 * a, np.full_like(t, -0.1)
+    exact = {"t": t, "cL": -scene["cL"], "cD": scene["cD"].copy(), "Gy": -scene["Gy"], "sL": -scene["sL"],
+             "sD": scene["sD"].copy()}
     got = le.antithetic(scene, exact)
     assert np.array_equal(got["cL"], scene["cL"]) and np.array_equal(got["cD"], scene["cD"])
+    assert np.array_equal(got["sL"], scene["sL"]) and np.array_equal(got["sD"], scene["sD"])  # sL odd, sD even
     # independent noise in the two runs: the pair's mean error falls as from two runs (sd / sqrt 2)
     s = {"t": t, "cL": rng.normal(0.0, 1.0, t.size)}
     m = {"t": t, "cL": rng.normal(0.0, 1.0, t.size)}
