@@ -123,7 +123,7 @@ def pool(pairs, lo, hi, col="cL"):
         if top < lo + 1:
             continue
         w = (t >= lo) & (t <= top)
-        slack = 2.0 * float(np.median(np.diff(t)))  # a run ends within a log row of its end time: that block counts
+        slack = 2.0 * float(np.median(np.diff(t)))  # a run ends a row or two short of its end time
         allb.append(blocks(t[w], A[col][w], lo, lo + np.floor(top - lo + slack), 1.0))  # whole 1 s blocks only
         per.append((scene, top, float(A[col][w].mean())))
     f_ratio = between_within(allb)

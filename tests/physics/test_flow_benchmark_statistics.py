@@ -121,6 +121,12 @@ def test_pooling_counts_the_last_block_of_a_log_that_stops_a_row_short(bench, tm
     r = le.pool([tuple(paths)], 6.0, 9.0)
     assert r["n"] == 3
     assert abs(r["mean"] - (0.01 + 0.01 + 0.05) / 3) < 1e-12
+    # three rows short (last row 8.985) the block is partial and is left out
+    short = t <= 8.9851
+    for path, sign in zip(paths, (1.0, -1.0)):
+        np.savetxt(path, np.column_stack([t[short], sign * lift[short]]), delimiter=",", header="t,cL", comments="# ")
+    r = le.pool([tuple(paths)], 6.0, 9.0)
+    assert r["n"] == 2 and abs(r["mean"] - 0.01) < 1e-12
 
 
 def test_between_within_pairs_against_a_naive_anova(bench):
@@ -130,10 +136,12 @@ def test_between_within_pairs_against_a_naive_anova(bench):
     rng = np.random.default_rng(11)
     groups = [rng.normal(0.011, 0.002, n) for n in (6, 6, 18, 3)]
     F, d1, d2 = le.between_within(groups)
+    # the reference by another route: the between sum of squares as the total less the within, the within from
+    # each group's variance
     allv = np.concatenate(groups)
-    ssb = sum(len(g) * (g.mean() - allv.mean()) ** 2 for g in groups)
-    ssw = sum(((g - g.mean()) ** 2).sum() for g in groups)
+    sst = ((allv - allv.mean()) ** 2).sum()
+    ssw = sum((len(g) - 1) * np.var(g, ddof=1) for g in groups)
     assert (d1, d2) == (3, len(allv) - 4)
-    assert abs(F - (ssb / 3) / (ssw / d2)) < 1e-12
+    assert abs(F - ((sst - ssw) / 3) / (ssw / d2)) < 1e-10 * F
     offset = [g + 0.004 * k for k, g in enumerate(groups)]
     assert le.between_within(offset)[0] > 10 * max(F, 1.0)

@@ -156,8 +156,7 @@ def test_disordered_lattice_relaxes_and_mass_is_kept():
     assert "term:apply_shifting" in sim.compiled_terms and "term:shifting_displacement" in sim.compiled_terms
 
 
-@pytest.mark.parametrize("correct", ["density", False])
-def test_a_shift_without_the_velocity_correction_conserves_momentum(correct):
+def test_a_shift_without_the_velocity_correction_conserves_momentum():
     """A perturbed Taylor-Green vortex (periodic, pair forces only): with ``correct: density`` or ``false`` the
     total momentum stays at round-off over 100 steps of shifting; with the default velocity correction it
     does not (the correction re-samples v; the contrast is what makes the first check mean something)."""
@@ -171,9 +170,9 @@ def test_a_shift_without_the_velocity_correction_conserves_momentum(correct):
         p1 = (f["m"][:, None] * f["v"]).sum(axis=0)
         return np.abs(p1 - p0).max() / (f["m"].sum() * np.abs(f["v"]).max())
 
-    conserved, default = drift("density" if correct else "false"), drift("true")
-    assert conserved < 1e-12, conserved
-    assert default > 1e3 * max(conserved, 1e-15), (default, conserved)
+    density, none, default = drift("density"), drift("false"), drift("true")
+    assert density < 1e-12 and none < 1e-12, (density, none)
+    assert default > 1e3 * max(density, none, 1e-15), (default, density, none)
 
 
 def test_shift_moves_only_the_fluid_domain():

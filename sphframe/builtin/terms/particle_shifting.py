@@ -157,7 +157,7 @@ def shifted_rows(sim):
 
 def corrects_velocity(correct) -> bool:
     """Whether the shift's ``correct`` setting carries v along (true; not 'density' or false)."""
-    return correct is True
+    return bool(correct) and not isinstance(correct, str)
 
 
 def apply_shift(f: dict, correct, rows=None) -> None:
