@@ -165,7 +165,8 @@ def main():
             ap.error("--pairs takes SCENE MIRROR pairs")
         r = pool(list(zip(a.pairs[::2], a.pairs[1::2])), a.lo, a.hi, a.col)
         for scene, top, m in r["per"]:
-            print(f"{scene}: [{a.lo:g}, {top:.1f}] {a.col} {m:+.5f}")
+            short = " (ends before --to)" if a.hi is not None and top < a.hi - 0.05 else ""
+            print(f"{scene}: [{a.lo:g}, {top:.1f}] {a.col} {m:+.5f}{short}")
         print(f"{len(r['per'])} pairs: 1 s pair blocks n {r['n']}, mean {r['mean']:.5f} +- {r['se']:.5f}; "
               f"window-weighted mean {r['weighted']:.5f}; the pairs' means, equally weighted, {r['pairs_mean']:.5f} "
               f"+- {r['pairs_se']:.5f} (from their spread); between/within pairs F = {r['f_ratio'][0]:.2f} "
