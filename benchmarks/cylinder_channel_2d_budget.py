@@ -1,4 +1,4 @@
-"""Schäfer & Turek (1996) 2D-1: where the force on the cylinder comes from, and a control-volume check.
+r"""Schäfer & Turek (1996) 2D-1: where the force on the cylinder comes from, and a control-volume check.
 
     python benchmarks/cylinder_channel_2d_budget.py [--set KEY=VALUE ...] [--end T] [--every 10] --log FILE
 
@@ -267,7 +267,7 @@ def _write_profile(path, prof):
 
 
 class ShiftMomentum:
-    """The momentum :math:`\sum_i m_i (\nabla\mathbf{v})_i\,\delta\mathbf{r}_i` that ``particle_shifting``'s
+    r"""The momentum :math:`\sum_i m_i (\nabla\mathbf{v})_i\,\delta\mathbf{r}_i` that ``particle_shifting``'s
     correction gives the fluid rows within ``R + band h`` of ``center``, accumulated step by step (the host
     operation ``apply_shifting`` wrapped on this simulation only); :meth:`take` returns it per unit time since the
     last call.  The shift itself moves mass, not momentum; the correction re-samples v at the new position,

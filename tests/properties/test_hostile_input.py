@@ -8,7 +8,7 @@ import math
 import os
 import pathlib
 
-import pytest
+import numpy as np
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -149,6 +149,17 @@ def test_unwritable_output_is_refused_before_anything_runs(tmp_path, tg_small):
         assert not os.path.exists(bad)
 
 
-def test_report_how_many_cases_were_tried():
-    print(f"\nhostile-input cases tried: {COUNT['cases']} ({COUNT['valid']} valid, {COUNT['refused']} refused)")
-    assert COUNT["cases"] > 100
+def test_truncations_at_a_stride_fail_cleanly_and_both_outcomes_occur(tmp_path):
+    """The file cut at more than 100 evenly spaced places, in this test alone (the counter used to be summed
+    over the other tests of this module, which under pytest-xdist may run in another worker: the count then read
+    0): every cut is refused cleanly or accepted, and both happen (the whole file is valid, the empty one not)."""
+    text = yaml.safe_dump(BASE)
+    before = dict(COUNT)
+    for k, cut in enumerate(sorted(set(np.linspace(0, len(text), 121).astype(int)))):
+        p = tmp_path / f"s{k}.yaml"
+        p.write_text(text[:cut])
+        _check(p)
+    tried, valid, refused = (COUNT[key] - before[key] for key in ("cases", "valid", "refused"))
+    print(f"\nhostile-input cases tried in this worker: {COUNT['cases']} ({COUNT['valid']} valid, "
+          f"{COUNT['refused']} refused); the truncation sweep {tried} ({valid} valid, {refused} refused)")
+    assert tried > 100 and valid >= 1 and refused >= 1
