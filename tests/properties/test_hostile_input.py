@@ -26,7 +26,6 @@ HOSTILE = [None, "", "junk", -1, 0, -0.0, 1, 1e308, -1e308, math.nan, math.inf, 
            "1e3", {"name": None}, [None]]
 
 runner = CliRunner()
-COUNT = {"cases": 0, "valid": 0, "refused": 0}
 
 
 def _paths(node, prefix=()):
@@ -56,19 +55,19 @@ def _delete(d, path):
     del node[path[-1]]
 
 
-def _check(path):
+def _check(path) -> bool:
+    """Validate the file: a clean refusal (exit 2, one ``error:`` line) or a clean acceptance; returns whether it
+    was accepted."""
     res = runner.invoke(app, ["validate", str(path)])
-    COUNT["cases"] += 1
     out = res.output
     assert res.exit_code in (0, 2), f"exit {res.exit_code}: {out[-2000:]} {res.exception!r}"
     assert "Traceback" not in out
     if res.exit_code == 2:
-        COUNT["refused"] += 1
         assert out.startswith("error:"), out
         assert len(out.strip().splitlines()) == 1, out
-    else:
-        COUNT["valid"] += 1
-        assert res.exception is None or isinstance(res.exception, SystemExit)
+        return False
+    assert res.exception is None or isinstance(res.exception, SystemExit)
+    return True
 
 
 mutation = st.one_of(
@@ -150,16 +149,14 @@ def test_unwritable_output_is_refused_before_anything_runs(tmp_path, tg_small):
 
 
 def test_truncations_at_a_stride_fail_cleanly_and_both_outcomes_occur(tmp_path):
-    """The file cut at more than 100 evenly spaced places, in this test alone (the counter used to be summed
-    over the other tests of this module, which under pytest-xdist may run in another worker: the count then read
-    0): every cut is refused cleanly or accepted, and both happen (the whole file is valid, the empty one not)."""
+    """The file cut at more than 100 evenly spaced places, in this test alone (a counter summed over the other
+    tests of this module read 0 when pytest-xdist ran them in another worker): every cut is refused cleanly or
+    accepted, and both happen (the whole file is valid, the empty one not)."""
     text = yaml.safe_dump(BASE)
-    before = dict(COUNT)
+    accepted = []
     for k, cut in enumerate(sorted(set(np.linspace(0, len(text), 121).astype(int)))):
         p = tmp_path / f"s{k}.yaml"
         p.write_text(text[:cut])
-        _check(p)
-    tried, valid, refused = (COUNT[key] - before[key] for key in ("cases", "valid", "refused"))
-    print(f"\nhostile-input cases tried in this worker: {COUNT['cases']} ({COUNT['valid']} valid, "
-          f"{COUNT['refused']} refused); the truncation sweep {tried} ({valid} valid, {refused} refused)")
-    assert tried > 100 and valid >= 1 and refused >= 1
+        accepted.append(_check(p))
+    print(f"\ntruncations tried: {len(accepted)} ({sum(accepted)} valid, {len(accepted) - sum(accepted)} refused)")
+    assert len(accepted) > 100 and any(accepted) and not all(accepted)
