@@ -26,7 +26,9 @@ of the error that is odd in y (the same in both runs but of opposite sign in the
 own noise, independent once they part (after t ~ 1), averages down as from two runs.
 
 With ``--pairs`` it pools several such pairs (each over [--from, min(--to, its end)]): the mean and standard
-error of all their 1 s antithetic block means, and the pairs' means weighted by their windows' lengths.
+error of all their 1 s antithetic block means, the pairs' means weighted by their windows' lengths, the pairs'
+means equally weighted with the error from their spread (the pairs as independent realisations: the estimator of
+docs/engineering.md, "The lift from independent pairs over [6, 12]"), and the between/within-pairs F ratio.
 
 Reference values: c_L = 0.010618 (bounds 0.0104-0.0110), c_D = 5.57953.
 """
